@@ -1,0 +1,43 @@
+/*
+ * util.h - the few helpers every module shares: checked allocation, error
+ * text, wall-clock time and files that appear only when complete.
+ *
+ * Invariants: fluid_alloc never returns a buffer smaller than n * size (it
+ * refuses the overflow instead); an output written through util_file_* is
+ * either the complete new file or absent.
+ */
+#ifndef FLUID_UTIL_H
+#define FLUID_UTIL_H
+
+#include <stddef.h>
+#include <stdio.h>
+
+#define FLUID_VERSION "0.3.0"
+
+/* Allocate n * size zeroed bytes, refusing n * size overflow.  On failure it
+ * prints "fluid: out of memory allocating <what> (N bytes)" and returns NULL;
+ * callers return an error status, they never abort. */
+void *fluid_alloc(size_t n, size_t size, const char *what);
+
+/* Monotonic wall-clock seconds. */
+double util_now(void);
+
+/* A file written under "<path>.tmp" and renamed to <path> by
+ * util_file_commit; util_file_abort removes the temporary. */
+struct util_file {
+    FILE *fp;
+    char path[1024];
+    char tmp[1040];
+};
+int util_file_open(struct util_file *f, const char *path);
+int util_file_commit(struct util_file *f);
+void util_file_abort(struct util_file *f);
+
+/* mkdir -p; 0 on success. */
+int util_mkdirs(const char *path);
+
+/* snprintf into dst that reports truncation as an error (returns -1). */
+int util_path(char *dst, size_t cap, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
+#endif

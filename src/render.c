@@ -1,0 +1,798 @@
+/*
+ * render.c - the OSMesa back-end of render.h.  OSMesa and GL appear in this
+ * file only.
+ *
+ * Pipeline per frame: bind a multisampled FBO -> clear -> opaque triangles,
+ * lines and sphere impostors -> translucent triangles sorted back to front
+ * (depth test on, depth write off) -> blit (resolve) to the OSMesa buffer
+ * -> glFinish.  The OSMesa buffer is BGRA with rows top-down.
+ */
+#define GL_GLEXT_PROTOTYPES 1
+#include "fluid/render.h"
+
+#include <GL/osmesa.h>
+#include <GL/gl.h>
+#include <GL/glext.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fluid/util.h"
+
+struct fbuf {
+    float *v;
+    size_t n, cap; /* floats */
+};
+
+struct render {
+    OSMesaContext ctx;
+    int w, h, msaa;
+    uint8_t *pixels;
+    GLuint fbo, color_rb, depth_rb;
+    GLuint vao, vbo_quad, vbo_inst, vbo_tri, vbo_line;
+    GLuint prog_sphere, prog_tri, prog_line;
+    struct render_camera cam;
+    float view[16], proj[16];
+    double bg[3];
+    struct fbuf spheres; /* x y z r cr cg cb per sphere */
+    struct fbuf tri_opaque, tri_clear; /* per vertex: x y z nx ny nz r g b a */
+    struct fbuf lines;    /* per vertex: x y z r g b a */
+    int *tri_group;       /* translucent triangle -> face group (a quad = 1 group) */
+    size_t group_cap;
+    int next_group;
+    char backend[128];
+    double draw_ms, readback_ms;
+};
+
+/* ---- small matrix helpers (column-major, as GL wants) ------------------ */
+
+static void mat_identity(float m[16])
+{
+    memset(m, 0, 16 * sizeof *m);
+    m[0] = m[5] = m[10] = m[15] = 1;
+}
+
+static void normalize3(double v[3])
+{
+    double l = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    if (l > 0)
+        for (int i = 0; i < 3; i++)
+            v[i] /= l;
+}
+
+static void cross3(const double a[3], const double b[3], double c[3])
+{
+    c[0] = a[1] * b[2] - a[2] * b[1];
+    c[1] = a[2] * b[0] - a[0] * b[2];
+    c[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+static void look_at(float m[16], const double eye[3], const double target[3], const double up[3])
+{
+    double f[3] = {target[0] - eye[0], target[1] - eye[1], target[2] - eye[2]}, s[3], u[3];
+    normalize3(f);
+    cross3(f, up, s);
+    if (s[0] * s[0] + s[1] * s[1] + s[2] * s[2] < 1e-20) {
+        double alt[3] = {0, 0, 1};
+        cross3(f, alt, s);
+    }
+    normalize3(s);
+    cross3(s, f, u);
+    mat_identity(m);
+    for (int i = 0; i < 3; i++) {
+        m[4 * i + 0] = (float)s[i];
+        m[4 * i + 1] = (float)u[i];
+        m[4 * i + 2] = (float)-f[i];
+    }
+    m[12] = (float)-(s[0] * eye[0] + s[1] * eye[1] + s[2] * eye[2]);
+    m[13] = (float)-(u[0] * eye[0] + u[1] * eye[1] + u[2] * eye[2]);
+    m[14] = (float)(f[0] * eye[0] + f[1] * eye[1] + f[2] * eye[2]);
+}
+
+static void compute_matrices(struct render *r)
+{
+    const struct render_camera *c = &r->cam;
+    look_at(r->view, c->eye, c->target, c->up);
+    double n = c->znear, fz = c->zfar, aspect = (double)r->w / r->h;
+    memset(r->proj, 0, sizeof r->proj);
+    if (c->ortho) {
+        double t = c->half_height, rr = t * aspect;
+        r->proj[0] = (float)(1 / rr);
+        r->proj[5] = (float)(1 / t);
+        r->proj[10] = (float)(-2 / (fz - n));
+        r->proj[14] = (float)(-(fz + n) / (fz - n));
+        r->proj[15] = 1;
+    } else {
+        double f = 1.0 / tan(0.5 * c->fov_deg * M_PI / 180.0);
+        r->proj[0] = (float)(f / aspect);
+        r->proj[5] = (float)f;
+        r->proj[10] = (float)((fz + n) / (n - fz));
+        r->proj[11] = -1;
+        r->proj[14] = (float)(2 * fz * n / (n - fz));
+    }
+}
+
+static void xform(const float m[16], const double p[4], double out[4])
+{
+    for (int i = 0; i < 4; i++)
+        out[i] = m[i] * p[0] + m[4 + i] * p[1] + m[8 + i] * p[2] + m[12 + i] * p[3];
+}
+
+double render_project(const struct render *r, const double p[3], double *px, double *py)
+{
+    double wp[4] = {p[0], p[1], p[2], 1}, vp[4], cp[4];
+    xform(r->view, wp, vp);
+    xform(r->proj, vp, cp);
+    double nx = cp[0] / cp[3], ny = cp[1] / cp[3];
+    *px = (nx * 0.5 + 0.5) * r->w;
+    *py = (1 - (ny * 0.5 + 0.5)) * r->h;
+    return -vp[2];
+}
+
+double render_pixels_per_metre(const struct render *r, double depth)
+{
+    if (r->cam.ortho)
+        return r->h / (2 * r->cam.half_height);
+    double f = 1.0 / tan(0.5 * r->cam.fov_deg * M_PI / 180.0);
+    return 0.5 * r->h * f / depth;
+}
+
+void render_camera_frame_box(struct render_camera *cam, const double bmin[3],
+                             const double bmax[3], const double dir[3], int ortho,
+                             double aspect)
+{
+    double c[3], ext[3], d[3] = {dir[0], dir[1], dir[2]};
+    normalize3(d);
+    double rad = 0;
+    for (int i = 0; i < 3; i++) {
+        c[i] = 0.5 * (bmin[i] + bmax[i]);
+        ext[i] = 0.5 * (bmax[i] - bmin[i]);
+        rad += ext[i] * ext[i];
+    }
+    rad = sqrt(rad);
+    if (rad <= 0)
+        rad = 1;
+    memcpy(cam->target, c, sizeof c);
+    cam->ortho = ortho;
+    if (cam->up[0] == 0 && cam->up[1] == 0 && cam->up[2] == 0)
+        cam->up[1] = 1;
+    if (cam->fov_deg <= 0)
+        cam->fov_deg = 35;
+    if (ortho) {
+        /* Fit the box projected on the view plane. */
+        double s[3], u[3];
+        cross3(d, cam->up, s);
+        normalize3(s);
+        cross3(s, d, u);
+        double hw = 0, hh = 0;
+        for (int i = 0; i < 3; i++) {
+            hw += fabs(s[i]) * ext[i];
+            hh += fabs(u[i]) * ext[i];
+        }
+        cam->half_height = 1.08 * fmax(hh, hw / aspect);
+        for (int i = 0; i < 3; i++)
+            cam->eye[i] = c[i] + d[i] * (rad * 4 + 1);
+        cam->znear = 0.01 * rad;
+        cam->zfar = rad * 10 + 2;
+    } else {
+        double half = 0.5 * cam->fov_deg * M_PI / 180.0;
+        double hfov = atan(tan(half) * aspect);
+        double dist = rad / sin(fmin(half, hfov)) * 0.92;
+        for (int i = 0; i < 3; i++)
+            cam->eye[i] = c[i] + d[i] * dist;
+        cam->znear = fmax(1e-3, 0.02 * dist);
+        cam->zfar = dist + 4 * rad;
+    }
+}
+
+void render_set_camera(struct render *r, const struct render_camera *cam)
+{
+    r->cam = *cam;
+    if (r->cam.znear <= 0)
+        r->cam.znear = 0.01;
+    if (r->cam.zfar <= r->cam.znear)
+        r->cam.zfar = r->cam.znear * 1e4;
+    compute_matrices(r);
+}
+
+/* ---- colour maps --------------------------------------------------------- */
+
+void render_colormap(int map, double t, float rgb[3])
+{
+    static const float viridis[][3] = {
+        {0.267f, 0.005f, 0.329f}, {0.283f, 0.141f, 0.458f}, {0.254f, 0.265f, 0.530f},
+        {0.207f, 0.372f, 0.553f}, {0.164f, 0.471f, 0.558f}, {0.128f, 0.567f, 0.551f},
+        {0.135f, 0.659f, 0.518f}, {0.267f, 0.749f, 0.441f}, {0.478f, 0.821f, 0.318f},
+        {0.741f, 0.873f, 0.150f}, {0.993f, 0.906f, 0.144f}};
+    static const float water[][3] = {{0.03f, 0.19f, 0.42f}, {0.08f, 0.40f, 0.70f},
+                                     {0.26f, 0.62f, 0.86f}, {0.62f, 0.84f, 0.95f},
+                                     {0.95f, 0.98f, 1.00f}};
+    static const float coolwarm[][3] = {{0.23f, 0.30f, 0.75f}, {0.55f, 0.69f, 0.99f},
+                                        {0.87f, 0.87f, 0.87f}, {0.96f, 0.60f, 0.48f},
+                                        {0.71f, 0.02f, 0.15f}};
+    const float(*tab)[3] = viridis;
+    int n = 11;
+    if (map == RENDER_CMAP_WATER) {
+        tab = water;
+        n = 5;
+    } else if (map == RENDER_CMAP_COOLWARM) {
+        tab = coolwarm;
+        n = 5;
+    }
+    if (!(t >= 0)) t = 0; /* also NaN */
+    if (t > 1) t = 1;
+    double x = t * (n - 1);
+    int i = (int)x;
+    if (i >= n - 1) i = n - 2;
+    float f = (float)(x - i);
+    for (int c = 0; c < 3; c++)
+        rgb[c] = tab[i][c] * (1 - f) + tab[i + 1][c] * f;
+}
+
+/* ---- shaders -------------------------------------------------------------- */
+
+static const char *sphere_vs =
+    "#version 330 core\n"
+    "layout(location=0) in vec2 corner;\n"
+    "layout(location=1) in vec4 sphere;\n" /* xyz r */
+    "layout(location=2) in vec3 color;\n"
+    "uniform mat4 view, proj; uniform int ortho;\n"
+    "out vec3 v_pos; flat out vec3 v_center; flat out float v_radius; flat out vec3 v_color;\n"
+    "void main(){\n"
+    "  vec3 c = (view * vec4(sphere.xyz, 1.0)).xyz; float r = sphere.w;\n"
+    "  vec3 p;\n"
+    "  if (ortho != 0) { p = c + vec3(corner * r * 1.02, r); }\n"
+    "  else {\n"
+    /* silhouette radius of the tangent cone at the centre plane, with a margin
+     * for the off-axis stretch; the quad sits on the sphere's front plane */
+    "    float d = length(c); float s = r * d / sqrt(max(d*d - r*r, 1e-12)) * 1.15;\n"
+    "    float k = (c.z + r) / c.z;\n"
+    "    if (c.z + r >= 0.0) k = 0.0;\n"
+    "    p = vec3((c.xy + corner * s) * k, c.z + r);\n"
+    "  }\n"
+    "  v_pos = p; v_center = c; v_radius = r; v_color = color;\n"
+    "  gl_Position = proj * vec4(p, 1.0);\n"
+    "}\n";
+
+static const char *sphere_fs =
+    "#version 330 core\n"
+    "in vec3 v_pos; flat in vec3 v_center; flat in float v_radius; flat in vec3 v_color;\n"
+    "uniform mat4 proj; uniform int ortho;\n"
+    "out vec4 frag;\n"
+    "void main(){\n"
+    "  vec3 ro = ortho != 0 ? vec3(v_pos.xy, 0.0) : vec3(0.0);\n"
+    "  vec3 rd = ortho != 0 ? vec3(0.0, 0.0, -1.0) : normalize(v_pos);\n"
+    "  vec3 oc = ro - v_center; float b = dot(oc, rd);\n"
+    "  float q = dot(oc, oc) - v_radius * v_radius; float disc = b * b - q;\n"
+    "  if (disc < 0.0) discard;\n"
+    "  float t = -b - sqrt(disc); vec3 p = ro + t * rd; vec3 n = (p - v_center) / v_radius;\n"
+    "  vec4 clip = proj * vec4(p, 1.0);\n"
+    "  gl_FragDepth = clamp(0.5 * clip.z / clip.w + 0.5, 0.0, 1.0);\n"
+    "  vec3 L = normalize(vec3(-0.4, 0.7, 0.6)); vec3 V = -rd; vec3 H = normalize(L + V);\n"
+    "  float dif = max(dot(n, L), 0.0); float spec = pow(max(dot(n, H), 0.0), 48.0);\n"
+    "  vec3 col = v_color * (0.28 + 0.72 * dif) + vec3(0.35) * spec;\n"
+    "  frag = vec4(col, 1.0);\n"
+    "}\n";
+
+static const char *tri_vs =
+    "#version 330 core\n"
+    "layout(location=0) in vec3 pos; layout(location=1) in vec3 nrm; layout(location=2) in vec4 "
+    "col;\n"
+    "uniform mat4 view, proj; out vec3 v_n; out vec4 v_col;\n"
+    "void main(){ v_n = mat3(view) * nrm; v_col = col; gl_Position = proj * view * vec4(pos, "
+    "1.0); }\n";
+
+static const char *tri_fs =
+    "#version 330 core\n"
+    "in vec3 v_n; in vec4 v_col; out vec4 frag;\n"
+    "void main(){ vec3 n = normalize(v_n); vec3 L = normalize(vec3(-0.4, 0.7, 0.6));\n"
+    "  float d = abs(dot(n, L)); frag = vec4(v_col.rgb * (0.45 + 0.55 * d), v_col.a); }\n";
+
+static const char *line_vs =
+    "#version 330 core\n"
+    "layout(location=0) in vec3 pos; layout(location=2) in vec4 col; uniform mat4 view, proj;\n"
+    "out vec4 v_col; void main(){ v_col = col; gl_Position = proj * view * vec4(pos, 1.0); }\n";
+
+static const char *line_fs = "#version 330 core\n"
+                             "in vec4 v_col; out vec4 frag; void main(){ frag = v_col; }\n";
+
+static GLuint compile(GLenum type, const char *src, char *err, size_t cap)
+{
+    GLuint s = glCreateShader(type);
+    glShaderSource(s, 1, &src, NULL);
+    glCompileShader(s);
+    GLint ok = 0;
+    glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+    if (!ok) {
+        char log[1024];
+        glGetShaderInfoLog(s, sizeof log, NULL, log);
+        snprintf(err, cap, "render: shader compilation failed: %s", log);
+        glDeleteShader(s);
+        return 0;
+    }
+    return s;
+}
+
+static GLuint link_program(const char *vs, const char *fs, char *err, size_t cap)
+{
+    GLuint v = compile(GL_VERTEX_SHADER, vs, err, cap);
+    if (!v)
+        return 0;
+    GLuint f = compile(GL_FRAGMENT_SHADER, fs, err, cap);
+    if (!f) {
+        glDeleteShader(v);
+        return 0;
+    }
+    GLuint p = glCreateProgram();
+    glAttachShader(p, v);
+    glAttachShader(p, f);
+    glLinkProgram(p);
+    glDeleteShader(v);
+    glDeleteShader(f);
+    GLint ok = 0;
+    glGetProgramiv(p, GL_LINK_STATUS, &ok);
+    if (!ok) {
+        char log[1024];
+        glGetProgramInfoLog(p, sizeof log, NULL, log);
+        snprintf(err, cap, "render: shader link failed: %s", log);
+        glDeleteProgram(p);
+        return 0;
+    }
+    return p;
+}
+
+struct render *render_create(int w, int h, int msaa, char *err, size_t cap)
+{
+    if (w < 1 || h < 1 || w > 16384 || h > 16384) {
+        snprintf(err, cap, "render: bad frame size %dx%d", w, h);
+        return NULL;
+    }
+    struct render *r = fluid_alloc(1, sizeof *r, "renderer");
+    if (!r) {
+        snprintf(err, cap, "render: out of memory");
+        return NULL;
+    }
+    r->w = w;
+    r->h = h;
+    r->msaa = msaa < 1 ? 1 : msaa;
+    r->pixels = fluid_alloc((size_t)w * (size_t)h, 4, "frame buffer");
+    if (!r->pixels) {
+        snprintf(err, cap, "render: out of memory for a %dx%d frame", w, h);
+        free(r);
+        return NULL;
+    }
+    const int attribs[] = {OSMESA_FORMAT,
+                           OSMESA_BGRA,
+                           OSMESA_DEPTH_BITS,
+                           24,
+                           OSMESA_STENCIL_BITS,
+                           0,
+                           OSMESA_ACCUM_BITS,
+                           0,
+                           OSMESA_PROFILE,
+                           OSMESA_CORE_PROFILE,
+                           OSMESA_CONTEXT_MAJOR_VERSION,
+                           3,
+                           OSMESA_CONTEXT_MINOR_VERSION,
+                           3,
+                           0};
+    r->ctx = OSMesaCreateContextAttribs(attribs, NULL);
+    if (!r->ctx) {
+        snprintf(err, cap, "render: OSMesa could not create an OpenGL 3.3 core context");
+        render_destroy(r);
+        return NULL;
+    }
+    if (!OSMesaMakeCurrent(r->ctx, r->pixels, GL_UNSIGNED_BYTE, w, h)) {
+        snprintf(err, cap, "render: OSMesaMakeCurrent failed");
+        render_destroy(r);
+        return NULL;
+    }
+    OSMesaPixelStore(OSMESA_Y_UP, 0); /* row 0 = top: the one flip */
+    const GLubyte *rs = glGetString(GL_RENDERER);
+    snprintf(r->backend, sizeof r->backend, "%s", rs ? (const char *)rs : "unknown");
+
+    GLint max_samples = 1;
+    glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
+    if (r->msaa > max_samples)
+        r->msaa = max_samples;
+    glGenFramebuffers(1, &r->fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo);
+    glGenRenderbuffers(1, &r->color_rb);
+    glBindRenderbuffer(GL_RENDERBUFFER, r->color_rb);
+    glRenderbufferStorageMultisample(GL_RENDERBUFFER, r->msaa > 1 ? r->msaa : 0, GL_RGBA8, w, h);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, r->color_rb);
+    glGenRenderbuffers(1, &r->depth_rb);
+    glBindRenderbuffer(GL_RENDERBUFFER, r->depth_rb);
+    glRenderbufferStorageMultisample(GL_RENDERBUFFER, r->msaa > 1 ? r->msaa : 0,
+                                     GL_DEPTH_COMPONENT24, w, h);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, r->depth_rb);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+        snprintf(err, cap, "render: multisampled framebuffer incomplete (msaa %d)", r->msaa);
+        render_destroy(r);
+        return NULL;
+    }
+    r->prog_sphere = link_program(sphere_vs, sphere_fs, err, cap);
+    r->prog_tri = r->prog_sphere ? link_program(tri_vs, tri_fs, err, cap) : 0;
+    r->prog_line = r->prog_tri ? link_program(line_vs, line_fs, err, cap) : 0;
+    if (!r->prog_line) {
+        render_destroy(r);
+        return NULL;
+    }
+    glGenVertexArrays(1, &r->vao);
+    glBindVertexArray(r->vao);
+    static const float quad[] = {-1, -1, 1, -1, -1, 1, 1, 1};
+    glGenBuffers(1, &r->vbo_quad);
+    glBindBuffer(GL_ARRAY_BUFFER, r->vbo_quad);
+    glBufferData(GL_ARRAY_BUFFER, sizeof quad, quad, GL_STATIC_DRAW);
+    glGenBuffers(1, &r->vbo_inst);
+    glGenBuffers(1, &r->vbo_tri);
+    glGenBuffers(1, &r->vbo_line);
+    struct render_camera cam = {0};
+    cam.fov_deg = 35;
+    cam.eye[2] = 5;
+    cam.up[1] = 1;
+    cam.znear = 0.1;
+    cam.zfar = 100;
+    render_set_camera(r, &cam);
+    return r;
+}
+
+void render_destroy(struct render *r)
+{
+    if (!r)
+        return;
+    if (r->ctx) {
+        if (r->prog_sphere) glDeleteProgram(r->prog_sphere);
+        if (r->prog_tri) glDeleteProgram(r->prog_tri);
+        if (r->prog_line) glDeleteProgram(r->prog_line);
+        if (r->fbo) glDeleteFramebuffers(1, &r->fbo);
+        if (r->color_rb) glDeleteRenderbuffers(1, &r->color_rb);
+        if (r->depth_rb) glDeleteRenderbuffers(1, &r->depth_rb);
+        GLuint bufs[4] = {r->vbo_quad, r->vbo_inst, r->vbo_tri, r->vbo_line};
+        glDeleteBuffers(4, bufs);
+        if (r->vao) glDeleteVertexArrays(1, &r->vao);
+        OSMesaDestroyContext(r->ctx);
+    }
+    free(r->spheres.v);
+    free(r->tri_opaque.v);
+    free(r->tri_clear.v);
+    free(r->lines.v);
+    free(r->tri_group);
+    free(r->pixels);
+    free(r);
+}
+
+static float *fbuf_grow(struct fbuf *b, size_t more)
+{
+    if (b->n + more > b->cap) {
+        size_t cap = b->cap ? b->cap : 1024;
+        while (cap < b->n + more)
+            cap *= 2;
+        float *v = realloc(b->v, cap * sizeof *v);
+        if (!v) {
+            fprintf(stderr, "fluid: out of memory in the renderer\n");
+            return NULL;
+        }
+        b->v = v;
+        b->cap = cap;
+    }
+    float *p = b->v + b->n;
+    b->n += more;
+    return p;
+}
+
+void render_begin(struct render *r, const double background[3])
+{
+    memcpy(r->bg, background, sizeof r->bg);
+    r->spheres.n = r->tri_opaque.n = r->tri_clear.n = r->lines.n = 0;
+    r->next_group = 0;
+}
+
+int render_draw_spheres(struct render *r, const float *xyz, const float *radii, double radius,
+                        const float *colors, const double rgb[3], size_t n)
+{
+    float *p = fbuf_grow(&r->spheres, 7 * n);
+    if (!p)
+        return -1;
+    for (size_t i = 0; i < n; i++, p += 7) {
+        p[0] = xyz[3 * i];
+        p[1] = xyz[3 * i + 1];
+        p[2] = xyz[3 * i + 2];
+        p[3] = radii ? radii[i] : (float)radius;
+        for (int c = 0; c < 3; c++)
+            p[4 + c] = colors ? colors[3 * i + c] : (float)rgb[c];
+    }
+    return 0;
+}
+
+int render_draw_lines(struct render *r, const float *xyz, size_t n, const double rgba[4])
+{
+    float *p = fbuf_grow(&r->lines, 14 * n);
+    if (!p)
+        return -1;
+    for (size_t i = 0; i < 2 * n; i++, p += 7) {
+        memcpy(p, xyz + 3 * i, 3 * sizeof *p);
+        for (int c = 0; c < 4; c++)
+            p[3 + c] = (float)rgba[c];
+    }
+    return 0;
+}
+
+static int draw_triangles_grouped(struct render *r, const float *xyz, size_t n,
+                                  const double rgba[4], int per_group);
+
+int render_draw_triangles(struct render *r, const float *xyz, size_t n, const double rgba[4])
+{
+    return draw_triangles_grouped(r, xyz, n, rgba, 1);
+}
+
+/* Translucent triangles are sorted by face: `per_group` consecutive
+ * triangles (2 for a quad) share one sort key, so a face never interleaves
+ * with the faces behind it. */
+static int draw_triangles_grouped(struct render *r, const float *xyz, size_t n,
+                                  const double rgba[4], int per_group)
+{
+    struct fbuf *b = rgba[3] < 1 ? &r->tri_clear : &r->tri_opaque;
+    if (b == &r->tri_clear) {
+        size_t have = r->tri_clear.n / 30;
+        if (have + n > r->group_cap) {
+            size_t cap = r->group_cap ? r->group_cap : 256;
+            while (cap < have + n)
+                cap *= 2;
+            int *g = realloc(r->tri_group, cap * sizeof *g);
+            if (!g)
+                return -1;
+            r->tri_group = g;
+            r->group_cap = cap;
+        }
+        for (size_t t = 0; t < n; t++)
+            r->tri_group[have + t] = r->next_group + (int)(t / (size_t)per_group);
+        r->next_group += (int)((n + (size_t)per_group - 1) / (size_t)per_group);
+    }
+    float *p = fbuf_grow(b, 30 * n);
+    if (!p)
+        return -1;
+    for (size_t t = 0; t < n; t++) {
+        const float *a = xyz + 9 * t, *bb = a + 3, *c = a + 6;
+        double e1[3] = {bb[0] - a[0], bb[1] - a[1], bb[2] - a[2]};
+        double e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]}, nn[3];
+        cross3(e1, e2, nn);
+        normalize3(nn);
+        for (int v = 0; v < 3; v++, p += 10) {
+            memcpy(p, a + 3 * v, 3 * sizeof *p);
+            for (int k = 0; k < 3; k++)
+                p[3 + k] = (float)nn[k];
+            for (int k = 0; k < 4; k++)
+                p[6 + k] = (float)rgba[k];
+        }
+    }
+    return 0;
+}
+
+int render_draw_quad(struct render *r, const double c[4][3], const double rgba[4])
+{
+    float t[18];
+    static const int idx[6] = {0, 1, 2, 0, 2, 3};
+    for (int i = 0; i < 6; i++)
+        for (int k = 0; k < 3; k++)
+            t[3 * i + k] = (float)c[idx[i]][k];
+    return draw_triangles_grouped(r, t, 2, rgba, 2);
+}
+
+int render_draw_box(struct render *r, const double lo[3], const double hi[3], const double fill[4],
+                    const double edge[4], int open_top)
+{
+    double v[8][3];
+    for (int i = 0; i < 8; i++) {
+        v[i][0] = (i & 1) ? hi[0] : lo[0];
+        v[i][1] = (i & 2) ? hi[1] : lo[1];
+        v[i][2] = (i & 4) ? hi[2] : lo[2];
+    }
+    static const int faces[6][4] = {{0, 2, 6, 4}, {1, 5, 7, 3}, {0, 4, 5, 1},
+                                    {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 6, 7, 5}};
+    if (fill[3] > 0)
+        for (int f = 0; f < 6; f++) {
+            if (open_top && f == 3)
+                continue;
+            double q[4][3];
+            for (int k = 0; k < 4; k++)
+                memcpy(q[k], v[faces[f][k]], sizeof q[k]);
+            if (render_draw_quad(r, q, fill))
+                return -1;
+        }
+    if (edge[3] > 0) {
+        static const int edges[12][2] = {{0, 1}, {2, 3}, {4, 5}, {6, 7}, {0, 2}, {1, 3},
+                                         {4, 6}, {5, 7}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
+        float seg[72];
+        for (int e = 0; e < 12; e++)
+            for (int k = 0; k < 3; k++) {
+                seg[6 * e + k] = (float)v[edges[e][0]][k];
+                seg[6 * e + 3 + k] = (float)v[edges[e][1]][k];
+            }
+        if (render_draw_lines(r, seg, 12, edge))
+            return -1;
+    }
+    return 0;
+}
+
+/* Sort translucent triangles back to front by centroid view depth. */
+struct tri_key {
+    float depth;
+    size_t index;
+};
+
+static int cmp_key(const void *a, const void *b)
+{
+    const struct tri_key *ka = a, *kb = b;
+    if (ka->depth != kb->depth)
+        return (ka->depth > kb->depth) - (ka->depth < kb->depth);
+    return (ka->index > kb->index) - (ka->index < kb->index);
+}
+
+static int sort_clear(struct render *r)
+{
+    size_t n = r->tri_clear.n / 30;
+    if (n < 2)
+        return 0;
+    struct tri_key *k = fluid_alloc(n, sizeof *k, "triangle sort");
+    float *tmp = fluid_alloc(r->tri_clear.n, sizeof *tmp, "triangle sort");
+    if (!k || !tmp) {
+        free(k);
+        free(tmp);
+        return -1;
+    }
+    for (size_t t = 0; t < n;) {
+        size_t e = t;
+        double c[4] = {0, 0, 0, 1}, vc[4];
+        while (e < n && r->tri_group[e] == r->tri_group[t]) {
+            const float *p = r->tri_clear.v + 30 * e;
+            for (int d = 0; d < 3; d++)
+                c[d] += (p[d] + p[10 + d] + p[20 + d]) / 3.0;
+            e++;
+        }
+        for (int d = 0; d < 3; d++)
+            c[d] /= (double)(e - t);
+        xform(r->view, c, vc);
+        for (size_t j = t; j < e; j++) {
+            /* more negative = farther: draw first; ties keep face order */
+            k[j].depth = (float)vc[2];
+            k[j].index = j;
+        }
+        t = e;
+    }
+    qsort(k, n, sizeof *k, cmp_key);
+    for (size_t t = 0; t < n; t++)
+        memcpy(tmp + 30 * t, r->tri_clear.v + 30 * k[t].index, 30 * sizeof *tmp);
+    memcpy(r->tri_clear.v, tmp, r->tri_clear.n * sizeof *tmp);
+    free(k);
+    free(tmp);
+    return 0;
+}
+
+static void set_common_uniforms(struct render *r, GLuint prog)
+{
+    glUseProgram(prog);
+    glUniformMatrix4fv(glGetUniformLocation(prog, "view"), 1, GL_FALSE, r->view);
+    glUniformMatrix4fv(glGetUniformLocation(prog, "proj"), 1, GL_FALSE, r->proj);
+    GLint lo = glGetUniformLocation(prog, "ortho");
+    if (lo >= 0)
+        glUniform1i(lo, r->cam.ortho);
+}
+
+static void draw_tris(struct render *r, const struct fbuf *b)
+{
+    if (!b->n)
+        return;
+    set_common_uniforms(r, r->prog_tri);
+    glBindBuffer(GL_ARRAY_BUFFER, r->vbo_tri);
+    glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(b->n * sizeof(float)), b->v, GL_STREAM_DRAW);
+    glEnableVertexAttribArray(0);
+    glEnableVertexAttribArray(1);
+    glEnableVertexAttribArray(2);
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 40, (void *)0);
+    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 40, (void *)12);
+    glVertexAttribPointer(2, 4, GL_FLOAT, GL_FALSE, 40, (void *)24);
+    glVertexAttribDivisor(1, 0);
+    glVertexAttribDivisor(2, 0);
+    glDrawArrays(GL_TRIANGLES, 0, (GLsizei)(b->n / 10));
+    glDisableVertexAttribArray(1);
+}
+
+int render_finish(struct render *r)
+{
+    double t0 = util_now();
+    if (sort_clear(r))
+        return -1;
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo);
+    glViewport(0, 0, r->w, r->h);
+    glClearColor((float)r->bg[0], (float)r->bg[1], (float)r->bg[2], 1);
+    glClearDepth(1.0);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glDepthMask(GL_TRUE);
+    glDisable(GL_BLEND);
+    glDisable(GL_CULL_FACE);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    glBindVertexArray(r->vao);
+
+    draw_tris(r, &r->tri_opaque);
+    if (r->lines.n) {
+        set_common_uniforms(r, r->prog_line);
+        glBindBuffer(GL_ARRAY_BUFFER, r->vbo_line);
+        glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(r->lines.n * sizeof(float)), r->lines.v,
+                     GL_STREAM_DRAW);
+        glEnableVertexAttribArray(0);
+        glEnableVertexAttribArray(2);
+        glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 28, (void *)0);
+        glVertexAttribPointer(2, 4, GL_FLOAT, GL_FALSE, 28, (void *)12);
+        glVertexAttribDivisor(2, 0);
+        glEnable(GL_BLEND);
+        glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+        glDrawArrays(GL_LINES, 0, (GLsizei)(r->lines.n / 7));
+        glDisable(GL_BLEND);
+    }
+    if (r->spheres.n) {
+        set_common_uniforms(r, r->prog_sphere);
+        glBindBuffer(GL_ARRAY_BUFFER, r->vbo_quad);
+        glEnableVertexAttribArray(0);
+        glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 8, (void *)0);
+        glVertexAttribDivisor(0, 0);
+        glBindBuffer(GL_ARRAY_BUFFER, r->vbo_inst);
+        glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(r->spheres.n * sizeof(float)), r->spheres.v,
+                     GL_STREAM_DRAW);
+        glEnableVertexAttribArray(1);
+        glEnableVertexAttribArray(2);
+        glVertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, 28, (void *)0);
+        glVertexAttribPointer(2, 3, GL_FLOAT, GL_FALSE, 28, (void *)16);
+        glVertexAttribDivisor(1, 1);
+        glVertexAttribDivisor(2, 1);
+        glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, (GLsizei)(r->spheres.n / 7));
+        glVertexAttribDivisor(1, 0);
+        glVertexAttribDivisor(2, 0);
+        glDisableVertexAttribArray(1);
+        glDisableVertexAttribArray(2);
+    }
+    if (r->tri_clear.n) {
+        glEnable(GL_BLEND);
+        glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+        glDepthMask(GL_FALSE);
+        draw_tris(r, &r->tri_clear);
+        glDepthMask(GL_TRUE);
+        glDisable(GL_BLEND);
+    }
+    glFinish();
+    double t1 = util_now();
+    /* Resolve the samples into the OSMesa buffer: our read-back. */
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, r->fbo);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
+    glBlitFramebuffer(0, 0, r->w, r->h, 0, 0, r->w, r->h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    glFinish();
+    r->draw_ms = 1e3 * (t1 - t0);
+    r->readback_ms = 1e3 * (util_now() - t1);
+    GLenum e = glGetError();
+    if (e != GL_NO_ERROR) {
+        fprintf(stderr, "fluid: OpenGL error 0x%x while rendering\n", e);
+        return -1;
+    }
+    return 0;
+}
+
+uint8_t *render_pixels(struct render *r, int *w, int *h, int *stride)
+{
+    *w = r->w;
+    *h = r->h;
+    *stride = 4 * r->w;
+    return r->pixels;
+}
+
+const char *render_backend(const struct render *r)
+{
+    return r->backend;
+}
+
+void render_last_timings(const struct render *r, double *draw_ms, double *readback_ms)
+{
+    *draw_ms = r->draw_ms;
+    *readback_ms = r->readback_ms;
+}
