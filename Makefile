@@ -46,6 +46,7 @@ HDRS     := $(wildcard include/fluid/*.h)
 
 DEPS_STAMP := .deps-ok
 
+.SECONDARY:
 .PHONY: all deps run test test-plain test-san bench hdr-check format clean
 all: $(BUILD)/fluid
 
@@ -84,7 +85,7 @@ test: deps
 test-plain: $(TESTS) $(BUILD)/fluid
 	@failed=0; for t in $(TESTS); do \
 	    echo "== $$t"; \
-	    FLUID_BIN=$(BUILD)/fluid ASAN_OPTIONS=detect_leaks=1 $$t || failed=1; \
+	    FLUID_BIN=$(BUILD)/fluid ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0 $$t || failed=1; \
 	done; \
 	if [ $$failed -ne 0 ]; then echo "SOME TESTS FAILED ($(BUILD))"; exit 1; fi; \
 	echo "all tests passed ($(BUILD))"

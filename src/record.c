@@ -88,8 +88,7 @@ int record_series_write_csv(const struct record_series *ts, const char *path)
 
 int record_write_json(const cJSON *root, const char *path)
 {
-    /* cJSON prints a double with 15 digits when that round-trips and with 17
-     * otherwise, and non-finite numbers as null. */
+    /* Numbers were added as %.17g raw text by record_json_add. */
     char *text = cJSON_Print(root);
     if (!text) {
         fprintf(stderr, "fluid: out of memory printing %s\n", path);
@@ -104,4 +103,13 @@ int record_write_json(const cJSON *root, const char *path)
     fputc('\n', f.fp);
     free(text);
     return util_file_commit(&f);
+}
+
+cJSON *record_json_add(cJSON *obj, const char *name, double v)
+{
+    if (!isfinite(v))
+        return cJSON_AddNullToObject(obj, name);
+    char buf[40];
+    snprintf(buf, sizeof buf, "%.17g", v);
+    return cJSON_AddRawToObject(obj, name, buf);
 }

@@ -216,23 +216,23 @@ int runner_run(const struct scene *sc, const struct run_options *o)
     if (failed && err[0])
         cJSON_AddStringToObject(root, "error", err);
     ops->summary(sim, root);
-    cJSON_AddNumberToObject(root, "rows", ts->rows);
-    cJSON_AddNumberToObject(root, "frames", k);
+    record_json_add(root, "rows", ts->rows);
+    record_json_add(root, "frames", k);
     double wall = util_now() - wall0;
-    cJSON_AddNumberToObject(root, "wall_seconds", wall);
-    cJSON_AddNumberToObject(root, "simulation_seconds", t_sim);
+    record_json_add(root, "wall_seconds", wall);
+    record_json_add(root, "simulation_seconds", t_sim);
     if (k > 0) {
-        cJSON_AddNumberToObject(root, "render_ms_per_frame", 1e3 * t_render / k);
-        cJSON_AddNumberToObject(root, "draw_ms_per_frame", t_draw / k);
-        cJSON_AddNumberToObject(root, "readback_ms_per_frame", t_read / k);
-        cJSON_AddNumberToObject(root, "hud_ms_per_frame", 1e3 * t_hud / k);
-        cJSON_AddNumberToObject(root, "png_ms_per_frame", 1e3 * t_png / k);
-        cJSON_AddNumberToObject(root, "encode_ms_per_frame", 1e3 * t_enc / k);
-        cJSON_AddNumberToObject(root, "rendering_seconds", t_render + t_hud + t_png + t_enc);
+        record_json_add(root, "render_ms_per_frame", 1e3 * t_render / k);
+        record_json_add(root, "draw_ms_per_frame", t_draw / k);
+        record_json_add(root, "readback_ms_per_frame", t_read / k);
+        record_json_add(root, "hud_ms_per_frame", 1e3 * t_hud / k);
+        record_json_add(root, "png_ms_per_frame", 1e3 * t_png / k);
+        record_json_add(root, "encode_ms_per_frame", 1e3 * t_enc / k);
+        record_json_add(root, "rendering_seconds", t_render + t_hud + t_png + t_enc);
         cJSON_AddStringToObject(root, "renderer", render_backend(r));
-        cJSON_AddNumberToObject(root, "width", sc->render.width);
-        cJSON_AddNumberToObject(root, "height", sc->render.height);
-        cJSON_AddNumberToObject(root, "fps", sc->scene.fps);
+        record_json_add(root, "width", sc->render.width);
+        record_json_add(root, "height", sc->render.height);
+        record_json_add(root, "fps", sc->scene.fps);
     }
     if (video_ok)
         cJSON_AddStringToObject(root, "video", mp4);

@@ -184,30 +184,30 @@ static void tower_summary(void *self, cJSON *root)
     const struct tower_model *m = &ts->m;
     const struct scene_tank *tk = &ts->sc->tank;
     cJSON *tank = cJSON_AddObjectToObject(root, "tank");
-    cJSON_AddNumberToObject(tank, "side", tk->side);
-    cJSON_AddNumberToObject(tank, "water_height", tk->water_height);
+    record_json_add(tank, "side", tk->side);
+    record_json_add(tank, "water_height", tk->water_height);
     if (!isnan(tk->orifice_diameter))
-        cJSON_AddNumberToObject(tank, "orifice_diameter", tk->orifice_diameter);
-    cJSON_AddNumberToObject(tank, "orifice_area", tk->orifice_area);
-    cJSON_AddNumberToObject(tank, "orifice_height", tk->orifice_height);
-    cJSON_AddNumberToObject(tank, "pressure", tk->pressure);
-    cJSON_AddNumberToObject(tank, "density", tk->density);
-    cJSON_AddNumberToObject(tank, "discharge_coefficient", tk->discharge_coefficient);
-    cJSON_AddNumberToObject(tank, "velocity_coefficient", tk->velocity_coefficient);
-    cJSON_AddNumberToObject(tank, "gravity", m->g);
-    cJSON_AddNumberToObject(root, "section", m->S);
-    cJSON_AddNumberToObject(root, "orifice_area", m->s);
-    cJSON_AddNumberToObject(root, "v0", tower_jet_speed(m, m->H));
-    cJSON_AddNumberToObject(root, "q0", tower_flow(m, m->H));
-    cJSON_AddNumberToObject(root, "jet_range0", tower_jet_range(m, m->H));
-    cJSON_AddNumberToObject(root, "landing_time", tower_landing_time(m));
-    cJSON_AddNumberToObject(root, "t_empty", tower_t_empty(m));
-    cJSON_AddNumberToObject(root, "t_empty_ode", ts->sol.t_empty);
-    cJSON_AddNumberToObject(root, "t_end", ts->t_end);
-    cJSON_AddNumberToObject(root, "ode_steps", (double)ts->sol.steps);
-    cJSON_AddNumberToObject(root, "h_max_abs_error", ts->h_max_abs_error);
-    cJSON_AddNumberToObject(root, "volume_balance_error", ts->volume_balance_error);
-    cJSON_AddNumberToObject(root, "samples", ts->sol.n);
+        record_json_add(tank, "orifice_diameter", tk->orifice_diameter);
+    record_json_add(tank, "orifice_area", tk->orifice_area);
+    record_json_add(tank, "orifice_height", tk->orifice_height);
+    record_json_add(tank, "pressure", tk->pressure);
+    record_json_add(tank, "density", tk->density);
+    record_json_add(tank, "discharge_coefficient", tk->discharge_coefficient);
+    record_json_add(tank, "velocity_coefficient", tk->velocity_coefficient);
+    record_json_add(tank, "gravity", m->g);
+    record_json_add(root, "section", m->S);
+    record_json_add(root, "orifice_area", m->s);
+    record_json_add(root, "v0", tower_jet_speed(m, m->H));
+    record_json_add(root, "q0", tower_flow(m, m->H));
+    record_json_add(root, "jet_range0", tower_jet_range(m, m->H));
+    record_json_add(root, "landing_time", tower_landing_time(m));
+    record_json_add(root, "t_empty", tower_t_empty(m));
+    record_json_add(root, "t_empty_ode", ts->sol.t_empty);
+    record_json_add(root, "t_end", ts->t_end);
+    record_json_add(root, "ode_steps", (double)ts->sol.steps);
+    record_json_add(root, "h_max_abs_error", ts->h_max_abs_error);
+    record_json_add(root, "volume_balance_error", ts->volume_balance_error);
+    record_json_add(root, "samples", ts->sol.n);
 }
 
 /* Time axis in s, min or h depending on the length of the drain. */

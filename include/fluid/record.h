@@ -30,6 +30,11 @@ double record_series_get(const struct record_series *ts, int row, int col);
 /* Write header + rows as CSV (atomically). 0 on success. */
 int record_series_write_csv(const struct record_series *ts, const char *path);
 
+/* Add a number to a cJSON object as "%.17g" text (cJSON's own printer
+ * accepts 15 digits when they match within one ulp, which is not exact);
+ * non-finite values become null.  Returns the item or NULL. */
+struct cJSON *record_json_add(struct cJSON *obj, const char *name, double v);
+
 /* Write a cJSON tree as pretty JSON (atomically).  Non-finite numbers are
  * written as null. 0 on success. */
 int record_write_json(const struct cJSON *root, const char *path);

@@ -1,0 +1,157 @@
+/*
+ * test_cli.c - the command line end to end: exit statuses, one-line errors,
+ * no output left by a bad scene, and the contract of a tower run's files.
+ */
+#include "helpers.h"
+
+#include <cjson/cJSON.h>
+
+#include "fluid/image.h"
+#include "fluid/video.h"
+
+static void test_help_version(void **state)
+{
+    (void)state;
+    assert_int_equal(run_fluid(NULL, 0, "--help", NULL), 0);
+    assert_int_equal(run_fluid(NULL, 0, "--version", NULL), 0);
+    char err[4096];
+    assert_int_equal(run_fluid(err, sizeof err, "frobnicate", NULL), 2);
+    assert_non_null(strstr(err, "unknown command"));
+    assert_int_equal(run_fluid(err, sizeof err, "run", NULL), 2);
+    assert_int_equal(run_fluid(err, sizeof err, "run", "scenes/water_tower.scene", "--bogus",
+                               NULL),
+                     2);
+}
+
+static void test_bad_scene_exits_2_and_writes_nothing(void **state)
+{
+    (void)state;
+    char scene[256], dir[128], out[300], err[4096];
+    write_temp(scene, sizeof scene, ".scene",
+               "[scene]\nname = bad\nkind = tower\n[tank]\nside = 4\nwater_height = "
+               "4\norifice_area = 4e-4\norifice_height = -3\n");
+    temp_dir(dir, sizeof dir);
+    snprintf(out, sizeof out, "%s/run", dir);
+    assert_int_equal(run_fluid(err, sizeof err, "run", scene, "-o", out, "--quiet", NULL), 2);
+    char want[400];
+    snprintf(want, sizeof want, "%s:8: tank.orifice_height: expected a number >= 0 (m), got "
+                                "\"-3\"\n",
+             scene);
+    assert_string_equal(err, want);
+    assert_false(path_exists(out));
+    /* check fails the same way; a good --set repairs it */
+    assert_int_equal(run_fluid(err, sizeof err, "check", scene, NULL), 2);
+    assert_int_equal(run_fluid(err, sizeof err, "check", scene, "--set", "tank.orifice_height=3",
+                               NULL),
+                     0);
+    remove(scene);
+    rmdir(dir);
+}
+
+static void test_tower_run_outputs(void **state)
+{
+    (void)state;
+    char dir[128], path[400], err[8192];
+    temp_dir(dir, sizeof dir);
+    int rc = run_fluid(err, sizeof err, "run", "scenes/water_tower.scene", "-o", dir,
+                       "--no-video", "--quiet", "--set", "scene.samples=301", NULL);
+    if (rc != 0)
+        print_error("%s\n", err);
+    assert_int_equal(rc, 0);
+    snprintf(path, sizeof path, "%s/summary.json", dir);
+    char *text = read_all(path);
+    assert_non_null(text);
+    cJSON *s = cJSON_Parse(text);
+    assert_non_null(s);
+    const char *keys[] = {"section", "orifice_area", "v0", "q0", "jet_range0", "landing_time",
+                          "t_empty", "t_empty_ode", "h_max_abs_error", "volume_balance_error"};
+    for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++) {
+        cJSON *it = cJSON_GetObjectItemCaseSensitive(s, keys[i]);
+        if (!cJSON_IsNumber(it)) {
+            print_error("summary.json lacks %s\n", keys[i]);
+            fail();
+        }
+    }
+    double t_empty = cJSON_GetObjectItemCaseSensitive(s, "t_empty")->valuedouble;
+    double t_ode = cJSON_GetObjectItemCaseSensitive(s, "t_empty_ode")->valuedouble;
+    assert_double_equal(t_empty, 36121.891278858, 1e-6);
+    assert_double_equal(t_ode, t_empty, 1e-9 * t_empty);
+    assert_true(cJSON_GetObjectItemCaseSensitive(s, "h_max_abs_error")->valuedouble < 4e-10);
+    assert_true(cJSON_IsObject(cJSON_GetObjectItemCaseSensitive(s, "tank")));
+    cJSON_Delete(s);
+    free(text);
+    snprintf(path, sizeof path, "%s/timeseries.csv", dir);
+    text = read_all(path);
+    assert_non_null(text);
+    assert_memory_equal(text, "t,h,h_exact,v,q,jet_range,volume_out\n", 37);
+    int rows = 0;
+    for (char *p = text; *p; p++)
+        rows += *p == '\n';
+    assert_int_equal(rows, 302); /* header + 301 samples */
+    free(text);
+    const char *files[] = {"plots/level.png", "plots/speed.png", "plots/flow.png",
+                           "scene.resolved"};
+    for (size_t i = 0; i < 4; i++) {
+        snprintf(path, sizeof path, "%s/%s", dir, files[i]);
+        assert_true(path_exists(path));
+    }
+    /* the resolved scene reproduces the run */
+    snprintf(path, sizeof path, "%s/scene.resolved", dir);
+    assert_int_equal(run_fluid(err, sizeof err, "check", path, NULL), 0);
+    char cmd[600];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    assert_int_equal(system(cmd), 0);
+}
+
+static void test_tower_film(void **state)
+{
+    (void)state;
+    if (!video_have_ffmpeg()) {
+        print_message("    SKIPPED: ffmpeg is not installed\n");
+        skip();
+    }
+    char dir[128], path[400], err[8192];
+    temp_dir(dir, sizeof dir);
+    int rc = run_fluid(err, sizeof err, "run", "scenes/water_tower_pressurised.scene", "-o", dir,
+                       "--quiet", "--set", "render.width=320", "--set", "render.height=180",
+                       "--set", "render.video_seconds=1.2", "--set", "scene.fps=10", NULL);
+    if (rc != 0)
+        print_error("%s\n", err);
+    assert_int_equal(rc, 0);
+    snprintf(path, sizeof path, "%s/water_tower_pressurised.mp4", dir);
+    char codec[32], pix[32];
+    int n, w, h;
+    assert_int_equal(video_probe(path, codec, sizeof codec, pix, sizeof pix, &n, &w, &h), 0);
+    assert_string_equal(codec, "h264");
+    assert_string_equal(pix, "yuv420p");
+    assert_int_equal(n, 12);
+    assert_int_equal(w, 320);
+    assert_int_equal(h, 180);
+    /* the first frame has more water than the last: count watery-blue pixels */
+    long blue[2] = {0, 0};
+    for (int f = 0; f < 2; f++) {
+        snprintf(path, sizeof path, "%s/frames/frame_%05d.png", dir, f ? 11 : 0);
+        uint8_t *px;
+        int pw, ph;
+        assert_int_equal(image_read_png(path, &px, &pw, &ph), 0);
+        for (int i = 0; i < pw * ph; i++)
+            blue[f] += px[4 * i + 2] > px[4 * i] + 40; /* water: blue well above red */
+        free(px);
+    }
+    print_message("    blue pixels: first frame %ld, last frame %ld\n", blue[0], blue[1]);
+    assert_true(blue[0] > 2 * blue[1]);
+    char cmd[600];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    assert_int_equal(system(cmd), 0);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_help_version),
+        cmocka_unit_test(test_bad_scene_exits_2_and_writes_nothing),
+        cmocka_unit_test(test_tower_run_outputs),
+        cmocka_unit_test(test_tower_film),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

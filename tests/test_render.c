@@ -1,0 +1,359 @@
+/*
+ * test_render.c - renderer, PNG, video and HUD.
+ *
+ * Mesa versions differ in their exact bytes, so the checks are geometric and
+ * colorimetric with tolerances: a sphere's pixels sit where the camera
+ * projection puts them (centre within 1 px, radius within 2 px: MSAA edges
+ * and the discrete pixel count blur the silhouette by about a pixel), depth
+ * order holds, the background stays background (within 2/255).
+ */
+#include "helpers.h"
+
+#include <math.h>
+
+#include "fluid/image.h"
+#include "fluid/overlay.h"
+#include "fluid/render.h"
+#include "fluid/video.h"
+
+#define W 320
+#define H 240
+
+static const double bg[3] = {0.9, 0.92, 0.95};
+
+struct blob {
+    double cx, cy, radius;
+    long count;
+};
+
+/* Pixels that differ from the background by more than 24/255 in any channel. */
+static struct blob find_blob(const uint8_t *px, int stride)
+{
+    struct blob b = {0, 0, 0, 0};
+    uint8_t bgb[3] = {(uint8_t)lround(bg[2] * 255), (uint8_t)lround(bg[1] * 255),
+                      (uint8_t)lround(bg[0] * 255)};
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++) {
+            const uint8_t *p = px + (size_t)y * stride + 4 * x;
+            int d = 0;
+            for (int c = 0; c < 3; c++)
+                d = d > abs(p[c] - bgb[c]) ? d : abs(p[c] - bgb[c]);
+            if (d > 24) {
+                b.cx += x + 0.5;
+                b.cy += y + 0.5;
+                b.count++;
+            }
+        }
+    if (b.count) {
+        b.cx /= b.count;
+        b.cy /= b.count;
+        b.radius = sqrt(b.count / M_PI);
+    }
+    return b;
+}
+
+static struct render *make(void)
+{
+    char err[256];
+    struct render *r = render_create(W, H, 4, err, sizeof err);
+    if (!r) {
+        print_error("%s\n", err);
+        fail();
+    }
+    return r;
+}
+
+static struct render_camera persp(void)
+{
+    struct render_camera c = {0};
+    c.eye[2] = 5;
+    c.up[1] = 1;
+    c.fov_deg = 40;
+    c.znear = 0.1;
+    c.zfar = 50;
+    return c;
+}
+
+static void test_sphere_lands_where_projected(void **state)
+{
+    (void)state;
+    struct render *r = make();
+    struct render_camera cam = persp();
+    render_set_camera(r, &cam);
+    render_begin(r, bg);
+    float pos[3] = {0.5f, 0.3f, 0.0f};
+    const double red[3] = {0.9, 0.2, 0.1};
+    assert_int_equal(render_draw_spheres(r, pos, NULL, 0.4, NULL, red, 1), 0);
+    assert_int_equal(render_finish(r), 0);
+    int w, h, stride;
+    uint8_t *px = render_pixels(r, &w, &h, &stride);
+    assert_int_equal(w, W);
+    struct blob b = find_blob(px, stride);
+    double p[3] = {0.5, 0.3, 0}, ex, ey;
+    double depth = render_project(r, p, &ex, &ey);
+    /* silhouette: angular radius asin(r/d), focal length (H/2)/tan(fov/2) */
+    double d = sqrt(0.25 + 0.09 + 25);
+    double f = 0.5 * H / tan(20 * M_PI / 180);
+    double er = f * tan(asin(0.4 / d));
+    print_message("    centre (%.2f, %.2f) expected (%.2f, %.2f); radius %.2f expected %.2f px\n",
+                  b.cx, b.cy, ex, ey, b.radius, er);
+    assert_double_equal(depth, 5, 1e-6);
+    assert_double_equal(b.cx, ex, 1.0);
+    assert_double_equal(b.cy, ey, 1.0);
+    assert_double_equal(b.radius, er, 2.0);
+    /* lit centre: brighter than the ambient term alone (0.28 of the colour) */
+    const uint8_t *c = px + (size_t)lround(ey) * stride + 4 * lround(ex);
+    assert_true(c[2] > 0.5 * 0.9 * 255); /* red channel (BGRA) */
+    assert_true(c[2] > c[1] + 60);
+    /* background corner */
+    assert_true(abs(px[0] - (int)lround(bg[2] * 255)) <= 2);
+    assert_true(abs(px[1] - (int)lround(bg[1] * 255)) <= 2);
+    assert_true(abs(px[2] - (int)lround(bg[0] * 255)) <= 2);
+    render_destroy(r);
+}
+
+static void test_depth_order(void **state)
+{
+    (void)state;
+    struct render *r = make();
+    struct render_camera cam = persp();
+    render_set_camera(r, &cam);
+    for (int order = 0; order < 2; order++) {
+        render_begin(r, bg);
+        float nearp[3] = {0, 0, 1}, farp[3] = {0.1f, 0, -1};
+        const double red[3] = {1, 0, 0}, green[3] = {0, 1, 0};
+        if (order == 0) {
+            render_draw_spheres(r, nearp, NULL, 0.3, NULL, red, 1);
+            render_draw_spheres(r, farp, NULL, 0.8, NULL, green, 1);
+        } else {
+            render_draw_spheres(r, farp, NULL, 0.8, NULL, green, 1);
+            render_draw_spheres(r, nearp, NULL, 0.3, NULL, red, 1);
+        }
+        assert_int_equal(render_finish(r), 0);
+        int w, h, stride;
+        uint8_t *px = render_pixels(r, &w, &h, &stride);
+        const uint8_t *c = px + (size_t)(H / 2) * stride + 4 * (W / 2);
+        assert_true(c[2] > 100 && c[1] < 40); /* red wins, whatever the draw order */
+    }
+    render_destroy(r);
+}
+
+static void test_cameras_map_known_points(void **state)
+{
+    (void)state;
+    struct render *r = make();
+    struct render_camera cam = persp();
+    render_set_camera(r, &cam);
+    double px, py;
+    double o[3] = {0, 0, 0};
+    render_project(r, o, &px, &py);
+    assert_double_equal(px, W / 2.0, 1e-6);
+    assert_double_equal(py, H / 2.0, 1e-6);
+    double top[3] = {0, 5 * tan(20 * M_PI / 180), 0}; /* top edge of the view at depth 5 */
+    render_project(r, top, &px, &py);
+    assert_double_equal(py, 0, 1e-4);
+    /* orthographic: half height 2 m over H/2 px */
+    struct render_camera oc = {0};
+    oc.ortho = 1;
+    oc.eye[2] = 10;
+    oc.up[1] = 1;
+    oc.half_height = 2;
+    oc.znear = 0.1;
+    oc.zfar = 20;
+    render_set_camera(r, &oc);
+    double q[3] = {1, 0.5, -3};
+    render_project(r, q, &px, &py);
+    double s = H / 4.0;
+    assert_double_equal(px, W / 2.0 + 1 * s, 1e-4);
+    assert_double_equal(py, H / 2.0 - 0.5 * s, 1e-4);
+    assert_double_equal(render_pixels_per_metre(r, 7), s, 1e-9);
+    /* and a sphere (a disc in 2D views) lands there with radius r * s */
+    render_begin(r, bg);
+    float pos[3] = {1, 0.5f, -3};
+    const double blue[3] = {0.1, 0.3, 0.9};
+    render_draw_spheres(r, pos, NULL, 0.25, NULL, blue, 1);
+    assert_int_equal(render_finish(r), 0);
+    int w, h, stride;
+    uint8_t *pix = render_pixels(r, &w, &h, &stride);
+    struct blob b = find_blob(pix, stride);
+    print_message("    ortho disc centre (%.2f, %.2f) radius %.2f, expected (%.2f, %.2f) %.2f\n",
+                  b.cx, b.cy, b.radius, px, py, 0.25 * s);
+    assert_double_equal(b.cx, px, 1.0);
+    assert_double_equal(b.cy, py, 1.0);
+    assert_double_equal(b.radius, 0.25 * s, 2.0);
+    render_destroy(r);
+}
+
+static void test_large_sprite(void **state)
+{
+    (void)state;
+    /* A sphere much larger than llvmpipe's 255 px point limit still renders
+     * whole (impostors are quads). */
+    char err[256];
+    struct render *r = render_create(800, 800, 1, err, sizeof err);
+    assert_non_null(r);
+    struct render_camera cam = persp();
+    render_set_camera(r, &cam);
+    render_begin(r, bg);
+    float pos[3] = {0, 0, 0};
+    const double red[3] = {0.9, 0.1, 0.1};
+    render_draw_spheres(r, pos, NULL, 1.5, NULL, red, 1);
+    assert_int_equal(render_finish(r), 0);
+    int w, h, stride;
+    uint8_t *px = render_pixels(r, &w, &h, &stride);
+    long n = 0; /* pixels away from the background, shaded or lit */
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++)
+            n += abs(px[(size_t)y * stride + 4 * x] - (int)lround(bg[2] * 255)) > 24;
+    double f = 400 / tan(20 * M_PI / 180), er = f * tan(asin(1.5 / 5));
+    print_message("    large sphere radius %.1f px, expected %.1f\n", sqrt(n / M_PI), er);
+    assert_true(er > 300);
+    assert_double_equal(sqrt(n / M_PI), er, 3.0);
+    render_destroy(r);
+}
+
+static void test_png_round_trip(void **state)
+{
+    (void)state;
+    enum { PW = 37, PH = 23 };
+    uint8_t bgra[PW * PH * 4];
+    for (int i = 0; i < PW * PH * 4; i++)
+        bgra[i] = (uint8_t)(i * 131 + 7);
+    char dir[128], path[256];
+    temp_dir(dir, sizeof dir);
+    snprintf(path, sizeof path, "%s/f.png", dir);
+    assert_int_equal(image_write_png(path, bgra, PW, PH, PW * 4), 0);
+    uint8_t *rgba;
+    int w, h;
+    assert_int_equal(image_read_png(path, &rgba, &w, &h), 0);
+    assert_int_equal(w, PW);
+    assert_int_equal(h, PH);
+    for (int i = 0; i < PW * PH; i++) {
+        assert_int_equal(rgba[4 * i + 0], bgra[4 * i + 2]);
+        assert_int_equal(rgba[4 * i + 1], bgra[4 * i + 1]);
+        assert_int_equal(rgba[4 * i + 2], bgra[4 * i + 0]);
+        assert_int_equal(rgba[4 * i + 3], 255);
+    }
+    free(rgba);
+    remove(path);
+    rmdir(dir);
+}
+
+static void test_video_clip(void **state)
+{
+    (void)state;
+    if (!video_have_ffmpeg()) {
+        print_message("    SKIPPED: ffmpeg is not installed (apt-get install ffmpeg)\n");
+        skip();
+    }
+    char dir[128], frames[200], path[300], mp4[300], logp[300];
+    temp_dir(dir, sizeof dir);
+    snprintf(frames, sizeof frames, "%s/frames", dir);
+    mkdir(frames, 0777);
+    enum { VW = 160, VH = 90 };
+    static uint8_t px[VW * VH * 4];
+    for (int k = 0; k < 10; k++) {
+        for (int i = 0; i < VW * VH; i++) {
+            px[4 * i] = (uint8_t)(k * 25);
+            px[4 * i + 1] = (uint8_t)(i % VW);
+            px[4 * i + 2] = 90;
+        }
+        snprintf(path, sizeof path, "%s/frame_%05d.png", frames, k);
+        assert_int_equal(image_write_png(path, px, VW, VH, VW * 4), 0);
+    }
+    snprintf(mp4, sizeof mp4, "%s/clip.mp4", dir);
+    snprintf(logp, sizeof logp, "%s/ffmpeg.log", dir);
+    assert_int_equal(video_encode(frames, 10, mp4, logp), VIDEO_OK);
+    assert_false(path_exists(logp)); /* removed on success */
+    char codec[32], pix[32];
+    int n, w, h;
+    assert_int_equal(video_probe(mp4, codec, sizeof codec, pix, sizeof pix, &n, &w, &h), 0);
+    assert_string_equal(codec, "h264");
+    assert_string_equal(pix, "yuv420p");
+    assert_int_equal(n, 10);
+    assert_int_equal(w, VW);
+    assert_int_equal(h, VH);
+    /* a failing encode keeps its log and leaves no mp4 */
+    char bad[300];
+    snprintf(bad, sizeof bad, "%s/none", dir);
+    snprintf(mp4, sizeof mp4, "%s/bad.mp4", dir);
+    assert_int_equal(video_encode(bad, 10, mp4, logp), VIDEO_FAILED);
+    assert_false(path_exists(mp4));
+    assert_true(path_exists(logp));
+    char cmd[300];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    assert_int_equal(system(cmd), 0);
+}
+
+static void test_hud_text(void **state)
+{
+    (void)state;
+    enum { HW = 640, HH = 360 };
+    static uint8_t px[HW * HH * 4], before[HW * HH * 4];
+    for (int i = 0; i < HW * HH; i++) {
+        px[4 * i] = 200;
+        px[4 * i + 1] = 210;
+        px[4 * i + 2] = 220;
+        px[4 * i + 3] = 255;
+    }
+    memcpy(before, px, sizeof px);
+    struct frame_hud hud;
+    overlay_clear(&hud);
+    snprintf(hud.title, sizeof hud.title, "Title");
+    overlay_line(&hud, "h = %.3f m", 1.234);
+    assert_int_equal(overlay_draw(px, HW, HH, HW * 4, &hud), 0);
+    /* the read-out panel is at the top left: pixels changed there ... */
+    long inside = 0, outside = 0;
+    for (int y = 0; y < HH; y++)
+        for (int x = 0; x < HW; x++) {
+            int changed = memcmp(px + 4 * (y * HW + x), before + 4 * (y * HW + x), 3) != 0;
+            if (x < HW / 3 && y < HH / 4)
+                inside += changed;
+            else
+                outside += changed;
+        }
+    print_message("    HUD changed %ld pixels inside its box, %ld outside\n", inside, outside);
+    assert_true(inside > 2000);
+    assert_int_equal(outside, 0);
+    /* text is drawn over the panel: light glyph pixels exist in the box */
+    long light = 0;
+    for (int y = 0; y < HH / 4; y++)
+        for (int x = 0; x < HW / 3; x++)
+            light += px[4 * (y * HW + x) + 1] > 220;
+    assert_true(light > 50);
+}
+
+static void test_colormap(void **state)
+{
+    (void)state;
+    float a[3], b[3], c[3];
+    render_colormap(RENDER_CMAP_VIRIDIS, 0, a);
+    render_colormap(RENDER_CMAP_VIRIDIS, 1, b);
+    render_colormap(RENDER_CMAP_VIRIDIS, NAN, c);
+    assert_double_equal(a[0], 0.267, 1e-3);
+    assert_double_equal(b[1], 0.906, 1e-3);
+    assert_double_equal(c[0], a[0], 0); /* NaN maps to the start, never garbage */
+    /* viridis luminance increases monotonically */
+    double last = -1;
+    for (int i = 0; i <= 20; i++) {
+        render_colormap(RENDER_CMAP_VIRIDIS, i / 20.0, a);
+        double l = 0.2126 * a[0] + 0.7152 * a[1] + 0.0722 * a[2];
+        assert_true(l > last);
+        last = l;
+    }
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_sphere_lands_where_projected),
+        cmocka_unit_test(test_depth_order),
+        cmocka_unit_test(test_cameras_map_known_points),
+        cmocka_unit_test(test_large_sprite),
+        cmocka_unit_test(test_png_round_trip),
+        cmocka_unit_test(test_video_clip),
+        cmocka_unit_test(test_hud_text),
+        cmocka_unit_test(test_colormap),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
