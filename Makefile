@@ -22,7 +22,7 @@ CC     ?= cc
 PKGS   := gsl libpng osmesa inih libcjson cairo
 WARN   := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes \
           -Wwrite-strings -Wundef -Wpointer-arith -Wcast-qual -Wvla
-OPT    ?= -O2
+OPT    ?= -O3 -fno-math-errno
 CFLAGS_ALL = -std=c11 -D_DEFAULT_SOURCE $(OPT) -g $(WARN) -fopenmp -Iinclude \
              $(PKG_CFLAGS) $(CFLAGS)
 LDLIBS_ALL = $(PKG_LIBS) -fopenmp -lm $(LDLIBS)

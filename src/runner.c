@@ -77,16 +77,19 @@ int runner_run(const struct scene *sc, const struct run_options *o)
     const struct sim_ops *ops = sc->scene.kind == SCENE_TOWER ? &tower_scene_ops : &sph_scene_ops;
     char err[512] = "";
     double wall0 = util_now();
-    void *sim = ops->create(sc, o, err, sizeof err);
-    if (!sim) {
-        fprintf(stderr, "fluid: %s: %s\n", sc->path, err);
-        return 1;
-    }
     char outdir[512], plotdir[600], framedir[600], path[1200];
     if (o->outdir)
         snprintf(outdir, sizeof outdir, "%s", o->outdir);
     else
         snprintf(outdir, sizeof outdir, "out/%s", sc->scene.name);
+    struct run_options ro = *o;
+    ro.outdir_resolved = outdir;
+    o = &ro;
+    void *sim = ops->create(sc, o, err, sizeof err);
+    if (!sim) {
+        fprintf(stderr, "fluid: %s: %s\n", sc->path, err);
+        return 1;
+    }
     snprintf(plotdir, sizeof plotdir, "%s/plots", outdir);
     snprintf(framedir, sizeof framedir, "%s/frames", outdir);
     int status = 1;
@@ -186,6 +189,8 @@ int runner_run(const struct scene *sc, const struct run_options *o)
     }
 
     /* Outputs. */
+    if (ops->finalize)
+        ops->finalize(sim, ts);
     snprintf(path, sizeof path, "%s/timeseries.csv", outdir);
     if (record_series_write_csv(ts, path))
         goto out;

@@ -467,6 +467,10 @@ static const struct key_def keys[] = {
      "absolute tolerance of the drain integration"},
     {"tank", "open_at", T_NUM, TK(open_at), "0", 0, 1e9, 0, K_SPH, NULL, "s",
      "SPH tanks: the orifice is closed until this time (the column settles)"},
+    {"tank", "jet_height", T_NUM, TK(jet_height), "auto", -1e6, 1e6, F_AUTO, K_SPH, NULL, "m",
+     "SPH tanks: height where jet_x is measured; auto = halfway down from the orifice"},
+    {"tank", "flow_window", T_NUM, TK(flow_window), "0.1", 0, 100, F_LO_OPEN, K_SPH, NULL, "s",
+     "SPH tanks: the measured flow q is a centred difference over this window"},
 
     {"fluid", "particle_spacing", T_NUM, FL(particle_spacing), NULL, 0, 10, F_LO_OPEN, K_SPH,
      NULL, "m", "lattice spacing of the initial blocks"},

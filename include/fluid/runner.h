@@ -25,6 +25,7 @@ struct run_options {
     int threads; /* 0 = OpenMP default */
     int vtk;
     int brute_neighbours;
+    const char *outdir_resolved; /* set by the runner: the output folder */
 };
 
 struct sim_ops {
@@ -46,6 +47,9 @@ struct sim_ops {
     void (*sample)(void *self, double *row);
     /* Draw the current state (NULL: the kind has no film yet). */
     int (*draw)(void *self, struct render *r, struct frame_hud *hud);
+    /* After the last sample, before anything is written: fill columns that
+     * need the whole series (smoothed rates).  May be NULL. */
+    void (*finalize)(void *self, struct record_series *ts);
     /* Headline numbers into the summary object. */
     void (*summary)(void *self, struct cJSON *root);
     /* Plots into <outdir>/plots from the recorded series. 0 ok. */

@@ -54,6 +54,8 @@ struct scene_tank {
     double velocity_coefficient;  /* Cv, v = Cv u */
     double rtol, atol;            /* ODE tolerances (relative; absolute in m) */
     double open_at;               /* s, SPH: time the orifice opens */
+    double jet_height;            /* m, SPH: height where jet_x is measured; NAN = auto */
+    double flow_window;           /* s, SPH: smoothing window of the measured flow */
 };
 
 /* [fluid] (kind = sph) */

@@ -1,0 +1,150 @@
+/*
+ * sph.h - the Lagrangian SPH fluid of Mueller, Charypar and Gross (SCA 2003):
+ * poly6 density, a gas (or Tait) equation of state, spiky pressure gradient,
+ * viscosity Laplacian, gravity, optional Monaghan artificial viscosity and
+ * XSPH, symplectic Euler time stepping, implicit colliders, sinks.
+ *
+ * One step, in this fixed order:
+ *   time step (CFL) -> neighbours (grid build, particles reordered into cell
+ *   order, particles outside the domain removed) -> density -> pressure ->
+ *   forces -> integrate (v += a dt, then x += v dt) -> collide -> sinks ->
+ *   instability check.
+ *
+ * Every pass is gather-style: particle i sums over its own neighbours in a
+ * fixed order and writes only its own entries, so the result does not
+ * depend on the number of OpenMP threads (bitwise).
+ *
+ * Units: SI.  mu (viscosity) is the dynamic viscosity in Pa s.
+ */
+#ifndef FLUID_SPH_H
+#define FLUID_SPH_H
+
+#include <stddef.h>
+
+#include "fluid/collider.h"
+#include "fluid/grid.h"
+#include "fluid/kernels.h"
+
+struct scene;
+
+/* Particle state, a struct of arrays owned by struct sph.  Arrays hold cap
+ * entries; the first n are live, stored in cell order after each step. */
+struct sph_particles {
+    int n, cap;
+    double *x, *y, *z;    /* m, position (z = 0 in 2D) */
+    double *vx, *vy, *vz; /* m/s, velocity */
+    double *ax, *ay, *az; /* m/s^2, acceleration: written by each force pass */
+    double *rho;          /* kg/m^3, density: written by each density pass */
+    double *p;            /* Pa, pressure: from rho by the equation of state */
+    int *nnb;             /* neighbours (self excluded) found by the density pass */
+    int *id;              /* stable particle number, for messages */
+};
+
+enum sph_phase { PH_GRID, PH_DENSITY, PH_FORCES, PH_INTEGRATE, PH_COLLIDE, PH_COUNT };
+
+struct sph_params {
+    int dim;
+    double spacing;    /* m, initial lattice spacing */
+    double h;          /* m, kernel support */
+    double rho0;       /* kg/m^3 */
+    int eos;           /* enum scene_eos */
+    double k;          /* m^2/s^2, gas stiffness */
+    double c;          /* m/s, speed of sound: sqrt(k) (gas) or given (tait) */
+    double tait_B;     /* Pa, rho0 c^2 / gamma */
+    int clamp_negative;
+    double mu;         /* Pa s */
+    double alpha;      /* Monaghan artificial viscosity */
+    double xsph;       /* XSPH epsilon */
+    double g[3];       /* m/s^2 */
+    double dt_fixed;   /* s; NAN = adaptive */
+    double cfl;
+    double max_speed;  /* m/s, instability bound */
+    double radius;     /* m, contact radius of a particle (spacing / 2) */
+    double mass;       /* kg, per particle: makes a full lattice have rho0 */
+};
+
+#define SPH_MAX_COLLIDERS 16
+#define SPH_MAX_SINKS 8
+
+struct sph {
+    struct sph_params prm;
+    struct kernel kern;
+    struct sph_particles P;
+    struct grid grid;
+    double dom_lo[3], dom_hi[3];
+    struct collider col[SPH_MAX_COLLIDERS];
+    int ncol;
+    double sink_lo[SPH_MAX_SINKS][3], sink_hi[SPH_MAX_SINKS][3];
+    int nsinks;
+    double open_at; /* s: tanks' orifices open at this time */
+    int brute;      /* reference O(N^2) neighbour search */
+    /* evolution */
+    double t;
+    long steps;
+    double dt_last;
+    double v_max, a_max; /* of the last step */
+    long removed_domain, removed_sink;
+    double outflow_volume; /* m^3 (2D: m^2), volume of the particles the sinks took */
+    double lattice_neighbours; /* neighbours of a particle in a full lattice */
+    double phase_seconds[PH_COUNT];
+    double *spare; /* scratch: the reorder buffer, then 1/rho for the force pass */
+    int *nbl;      /* neighbour lists: nbcap per particle, written by the density pass */
+    int nbcap;
+    int *ispare;
+    double *xs[3]; /* XSPH velocity corrections (allocated when xsph > 0) */
+};
+
+/* Parameters from a resolved scene (dim, fluid keys, gravity). */
+void sph_params_from_scene(struct sph_params *p, const struct scene *sc);
+
+/* An empty simulation over the domain [lo, hi]; particles are added with
+ * sph_add_block / sph_add_particle.  NULL on failure with err set. */
+struct sph *sph_create(const struct sph_params *prm, const double lo[3], const double hi[3],
+                       char *err, size_t cap);
+/* The whole scene: parameters, colliders, sinks, domain, blocks. */
+struct sph *sph_create_from_scene(const struct scene *sc, char *err, size_t cap);
+void sph_destroy(struct sph *s);
+
+int sph_add_collider(struct sph *s, const struct collider *c);
+int sph_add_particle(struct sph *s, const double x[3], const double v[3]);
+/* Fill [lo, hi] with a lattice of the parameters' spacing, offset by half a
+ * spacing from the faces.  Returns the number added, -1 on failure. */
+int sph_add_block(struct sph *s, const double lo[3], const double hi[3], const double v[3]);
+
+/* The mass that gives a full lattice of spacing s density rho0 with the
+ * poly6 kernel of support h (the lattice sum, self included). */
+double sph_lattice_mass(int dim, double spacing, double h, double rho0, double *neighbours);
+
+/* The three dt limits (s) at the current state; returns the smallest
+ * (times cfl where it applies). */
+double sph_dt_limits(const struct sph *s, double *cfl_limit, double *force_limit,
+                     double *visc_limit);
+
+/* One step of dt.  0 ok; -1 unstable (err names time, step, particle,
+ * quantity and a hint); -2 out of memory. */
+int sph_step(struct sph *s, double dt, char *err, size_t cap);
+/* Steps (adaptive or fixed dt) until t reaches t_end exactly. */
+int sph_advance(struct sph *s, double t_end, char *err, size_t cap);
+
+/* Neighbours + density + pressure only (for diagnostics and tests). */
+int sph_update_density(struct sph *s);
+
+struct sph_stats {
+    double kinetic_energy;      /* J (2D: J/m) */
+    double density_error_max;   /* |rho - rho0| / rho0 over full-support particles */
+    double density_error_mean;
+    double v_max;
+    double front_x;             /* m, largest x of the fluid */
+    double level;               /* m, probe level (NAN without a probe) */
+    double mean_neighbours;
+    double momentum[3];         /* kg m/s */
+    int particles;
+};
+/* Diagnostics of the current state; probe may be NULL. */
+void sph_stats(const struct sph *s, const double *probe_lo, const double *probe_hi,
+               struct sph_stats *st);
+
+/* Bytes of heap per particle capacity (particle arrays + grid). */
+double sph_bytes_per_particle(const struct sph *s);
+
+#endif

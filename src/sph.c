@@ -1,0 +1,951 @@
+/*
+ * sph.c - the SPH solver (see sph.h for the model and the step order).
+ *
+ * References: M. Mueller, D. Charypar, M. Gross, "Particle-based fluid
+ * simulation for interactive applications", SCA 2003 (eqs. 3, 10, 12, 14 and
+ * the kernels 20-22); J. J. Monaghan, "Smoothed particle hydrodynamics",
+ * Annu. Rev. Astron. Astrophys. 30 (1992) for the artificial viscosity and
+ * XSPH.
+ */
+#include "fluid/sph.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fluid/scene.h"
+#include "fluid/util.h"
+
+#define TAIT_GAMMA 7.0
+
+/* Cells of side h / K searched +-K around a particle: K = 2 scans (5/6)^3 =
+ * 58% of the volume of the classic 3^3 cells of side h (fewer candidates per
+ * neighbour found) in 25 contiguous runs. */
+#ifndef SPH_CELLS_PER_H
+#define SPH_CELLS_PER_H 1
+#endif
+
+static double vnorm3(const double v[3])
+{
+    return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+}
+
+double sph_lattice_mass(int dim, double spacing, double h, double rho0, double *neighbours)
+{
+    struct kernel k = kernel_make(dim, h);
+    int m = (int)ceil(h / spacing) + 1;
+    double sum = 0;
+    int nb = 0;
+    for (int a = -m; a <= m; a++)
+        for (int b = -m; b <= m; b++)
+            for (int c = (dim == 3 ? -m : 0); c <= (dim == 3 ? m : 0); c++) {
+                double r2 = spacing * spacing * (double)(a * a + b * b + c * c);
+                sum += kernel_poly6(&k, r2);
+                nb += r2 < k.h2 && r2 > 0;
+            }
+    if (neighbours)
+        *neighbours = nb;
+    return rho0 / sum;
+}
+
+void sph_params_from_scene(struct sph_params *p, const struct scene *sc)
+{
+    const struct scene_fluid *f = &sc->fluid;
+    memset(p, 0, sizeof *p);
+    p->dim = sc->scene.dim;
+    p->spacing = f->particle_spacing;
+    p->h = f->kernel_radius;
+    p->rho0 = f->rest_density;
+    p->eos = f->eos;
+    p->k = f->gas_stiffness;
+    p->c = f->eos == EOS_GAS ? sqrt(f->gas_stiffness) : f->sound_speed;
+    p->tait_B = f->rest_density * f->sound_speed * f->sound_speed / TAIT_GAMMA;
+    p->clamp_negative = f->clamp_negative_pressure;
+    p->mu = f->viscosity;
+    p->alpha = f->artificial_viscosity;
+    p->xsph = f->xsph;
+    for (int d = 0; d < 3; d++)
+        p->g[d] = d < p->dim ? sc->scene.gravity[d] : 0;
+    p->dt_fixed = f->dt;
+    p->cfl = f->cfl;
+    p->max_speed = f->max_speed;
+    p->radius = 0.5 * f->particle_spacing;
+    p->mass = sph_lattice_mass(p->dim, p->spacing, p->h, p->rho0, NULL);
+}
+
+/* ---- particle storage ----------------------------------------------------- */
+
+static int particles_reserve(struct sph *s, int need)
+{
+    struct sph_particles *P = &s->P;
+    if (need <= P->cap)
+        return 0;
+    int cap = P->cap ? P->cap : 1024;
+    while (cap < need)
+        cap *= 2;
+    double **arrs[] = {&P->x, &P->y, &P->z, &P->vx, &P->vy, &P->vz,
+                       &P->ax, &P->ay, &P->az, &P->rho, &P->p, &s->spare,
+                       &s->xs[0], &s->xs[1], &s->xs[2]};
+    int narr = s->prm.xsph > 0 ? 15 : 12;
+    for (int i = 0; i < narr; i++) {
+        double *a = realloc(*arrs[i], (size_t)cap * sizeof(double));
+        if (!a) {
+            fprintf(stderr, "fluid: out of memory for %d particles\n", cap);
+            return -1;
+        }
+        memset(a + P->cap, 0, (size_t)(cap - P->cap) * sizeof(double));
+        *arrs[i] = a;
+    }
+    int **iarrs[] = {&P->nnb, &P->id, &s->ispare};
+    for (int i = 0; i < 3; i++) {
+        int *a = realloc(*iarrs[i], (size_t)cap * sizeof(int));
+        if (!a) {
+            fprintf(stderr, "fluid: out of memory for %d particles\n", cap);
+            return -1;
+        }
+        memset(a + P->cap, 0, (size_t)(cap - P->cap) * sizeof(int));
+        *iarrs[i] = a;
+    }
+    int *l = realloc(s->nbl, (size_t)cap * (size_t)s->nbcap * sizeof(int));
+    if (!l) {
+        fprintf(stderr, "fluid: out of memory for the neighbour lists of %d particles\n", cap);
+        return -1;
+    }
+    s->nbl = l;
+    P->cap = cap;
+    return 0;
+}
+
+double sph_bytes_per_particle(const struct sph *s)
+{
+    int narr = s->prm.xsph > 0 ? 15 : 12;
+    double per = narr * sizeof(double) + 3 * sizeof(int) + 2 * sizeof(int) /* + grid */
+                 + s->nbcap * sizeof(int);                                 /* lists */
+    double cells = (double)(s->grid.ncells * 2 + 1) * sizeof(int);
+    return per + (s->P.n > 0 ? cells / s->P.n : 0);
+}
+
+struct sph *sph_create(const struct sph_params *prm, const double lo[3], const double hi[3],
+                       char *err, size_t cap)
+{
+    struct sph *s = fluid_alloc(1, sizeof *s, "sph");
+    if (!s) {
+        snprintf(err, cap, "out of memory");
+        return NULL;
+    }
+    s->prm = *prm;
+    s->kern = kernel_make(prm->dim, prm->h);
+    sph_lattice_mass(prm->dim, prm->spacing, prm->h, prm->rho0, &s->lattice_neighbours);
+    /* Room for 40% more neighbours than a lattice at rest; a particle with
+     * more (strong compression) falls back to scanning its cells. */
+    s->nbcap = (int)ceil(1.4 * s->lattice_neighbours) + 1;
+    if (!(s->prm.mass > 0))
+        s->prm.mass = sph_lattice_mass(prm->dim, prm->spacing, prm->h, prm->rho0, NULL);
+    for (int d = 0; d < 3; d++) {
+        s->dom_lo[d] = d < prm->dim ? lo[d] : 0;
+        s->dom_hi[d] = d < prm->dim ? hi[d] : 0;
+    }
+    if (isnan(s->prm.max_speed)) {
+        /* 10 x the fastest a sound wave plus a free fall across the domain. */
+        double L = 0;
+        for (int d = 0; d < prm->dim; d++)
+            L = fmax(L, s->dom_hi[d] - s->dom_lo[d]);
+        s->prm.max_speed = 10.0 * (prm->c + sqrt(2.0 * vnorm3(prm->g) * L));
+    }
+    s->a_max = vnorm3(prm->g);
+    if (grid_init(&s->grid, prm->dim, s->dom_lo, s->dom_hi, prm->h / SPH_CELLS_PER_H)) {
+        snprintf(err, cap, "the domain needs too many grid cells (h = %g m over [%g..%g])",
+                 prm->h, lo[0], hi[0]);
+        free(s);
+        return NULL;
+    }
+    s->open_at = 0;
+    return s;
+}
+
+void sph_destroy(struct sph *s)
+{
+    if (!s)
+        return;
+    struct sph_particles *P = &s->P;
+    free(P->x), free(P->y), free(P->z), free(P->vx), free(P->vy), free(P->vz);
+    free(P->ax), free(P->ay), free(P->az), free(P->rho), free(P->p), free(P->nnb), free(P->id);
+    free(s->spare), free(s->ispare), free(s->nbl);
+    free(s->xs[0]), free(s->xs[1]), free(s->xs[2]);
+    grid_free(&s->grid);
+    free(s);
+}
+
+int sph_add_collider(struct sph *s, const struct collider *c)
+{
+    if (s->ncol >= SPH_MAX_COLLIDERS)
+        return -1;
+    s->col[s->ncol++] = *c;
+    return 0;
+}
+
+int sph_add_particle(struct sph *s, const double x[3], const double v[3])
+{
+    if (particles_reserve(s, s->P.n + 1))
+        return -1;
+    struct sph_particles *P = &s->P;
+    int i = P->n++;
+    P->x[i] = x[0];
+    P->y[i] = x[1];
+    P->z[i] = s->prm.dim == 3 ? x[2] : 0;
+    P->vx[i] = v[0];
+    P->vy[i] = v[1];
+    P->vz[i] = s->prm.dim == 3 ? v[2] : 0;
+    P->rho[i] = s->prm.rho0;
+    P->id[i] = i;
+    return 0;
+}
+
+int sph_add_block(struct sph *s, const double lo[3], const double hi[3], const double v[3])
+{
+    double sp = s->prm.spacing;
+    int n[3] = {1, 1, 1};
+    for (int d = 0; d < s->prm.dim; d++) {
+        n[d] = (int)floor((hi[d] - lo[d]) / sp + 1e-9);
+        if (n[d] < 1)
+            n[d] = 1;
+    }
+    long total = (long)n[0] * n[1] * n[2];
+    if (total > 50000000L || particles_reserve(s, s->P.n + (int)total))
+        return -1;
+    int added = 0;
+    for (int k = 0; k < n[2]; k++)
+        for (int j = 0; j < n[1]; j++)
+            for (int i = 0; i < n[0]; i++) {
+                double x[3] = {lo[0] + (i + 0.5) * sp, lo[1] + (j + 0.5) * sp,
+                               s->prm.dim == 3 ? lo[2] + (k + 0.5) * sp : 0};
+                if (sph_add_particle(s, x, v))
+                    return -1;
+                added++;
+            }
+    return added;
+}
+
+/* ---- neighbours ------------------------------------------------------------- */
+
+/* The neighbour list of particle i (nbcap slots; nnb[i] entries when
+ * nnb[i] <= nbcap). */
+static inline int *nb_list(const struct sph *s, int i)
+{
+    return s->nbl + (size_t)i * (size_t)s->nbcap;
+}
+
+/* Permute one array into cell order through the spare buffer (pointer swap). */
+static void permute(double **arr, double **spare, const int *order, int n)
+{
+    double *src = *arr, *dst = *spare;
+#pragma omp parallel for schedule(static)
+    for (int k = 0; k < n; k++)
+        dst[k] = src[order[k]];
+    *arr = dst;
+    *spare = src;
+}
+
+/* Build the grid, reorder the particles into cell order and drop those that
+ * left the domain.  The reorder happens every step: the counting sort is
+ * O(N) and the passes then stream through memory. */
+static int neighbours_build(struct sph *s)
+{
+    struct sph_particles *P = &s->P;
+    int inside = grid_build(&s->grid, P->x, P->y, P->z, P->n);
+    if (inside < 0)
+        return -1;
+    const int *order = s->grid.order;
+    double **arrs[] = {&P->x, &P->y, &P->z, &P->vx, &P->vy, &P->vz};
+    for (int a = 0; a < 6; a++)
+        permute(arrs[a], &s->spare, order, inside);
+    /* rho, p, a are recomputed every step: no need to carry them. */
+    int *ids = s->ispare;
+    for (int k = 0; k < inside; k++)
+        ids[k] = P->id[order[k]];
+    s->ispare = P->id;
+    P->id = ids;
+    s->removed_domain += P->n - inside;
+    P->n = inside;
+    return 0;
+}
+
+/* ---- the passes (templated on dim by constant propagation) ------------------- */
+
+/* The candidate neighbours of a particle at (xi, yi, zi): the particles of
+ * the 3^d cells around it, as at most 9 runs [run[r][0], run[r][1]) of the
+ * sorted arrays (cells x-1..x+1 are consecutive).  Brute force: one run of
+ * everything. */
+static inline __attribute__((always_inline)) int candidate_runs(const struct sph *s,
+                                                                  const int dim, double xi,
+                                                                  double yi, double zi,
+                                                                  int run[25][2])
+{
+    if (s->brute) {
+        run[0][0] = 0;
+        run[0][1] = s->P.n;
+        return 1;
+    }
+    const struct grid *g = &s->grid;
+    const int K = SPH_CELLS_PER_H; /* search +-K cells of side h/K */
+    double inv = 1.0 / g->cell;
+    int cx = (int)((xi - g->min[0]) * inv);
+    int cy = (int)((yi - g->min[1]) * inv);
+    int cz = dim == 3 ? (int)((zi - g->min[2]) * inv) : 0;
+    int X0 = cx - K > 0 ? cx - K : 0, X1 = cx + K < g->n[0] ? cx + K : g->n[0] - 1;
+    int y0 = cy - K > 0 ? cy - K : 0, y1 = cy + K < g->n[1] ? cy + K : g->n[1] - 1;
+    int z0 = 0, z1 = 0;
+    if (dim == 3) {
+        z0 = cz - K > 0 ? cz - K : 0;
+        z1 = cz + K < g->n[2] ? cz + K : g->n[2] - 1;
+    }
+    int nr = 0;
+    for (int Z = z0; Z <= z1; Z++)
+        for (int Y = y0; Y <= y1; Y++) {
+            int base = g->n[0] * (Y + g->n[1] * Z);
+            run[nr][0] = g->cell_start[base + X0];
+            run[nr][1] = g->cell_start[base + X1 + 1];
+            nr++;
+        }
+    return nr;
+}
+
+/* rho_i = sum_j m W_poly6(|x_i - x_j|), self included (Mueller eq. 3).
+ * One particle; always inlined so that dim is a compile-time constant inside
+ * the OpenMP-outlined loops. */
+static inline __attribute__((always_inline)) void density_one(struct sph *s, int i, const int dim)
+{
+    struct sph_particles *P = &s->P;
+    const double h2 = s->kern.h2;
+    const double *x = P->x, *y = P->y, *z = P->z;
+    const double xi = x[i], yi = y[i], zi = dim == 3 ? z[i] : 0.0;
+    double sum = 0;
+    int nb = 0;
+    const int cap = s->nbcap;
+    int *list = nb_list(s, i);
+    int run[25][2];
+    int nr = candidate_runs(s, dim, xi, yi, zi, run);
+    for (int r = 0; r < nr; r++)
+        for (int j = run[r][0]; j < run[r][1]; j++) {
+            double dx = xi - x[j], dy = yi - y[j], dz = dim == 3 ? zi - z[j] : 0.0;
+            double r2 = dx * dx + dy * dy + dz * dz;
+            if (r2 < h2) {
+                double d = h2 - r2;
+                sum += d * d * d;
+                if (j != i) {
+                    if (nb < cap)
+                        list[nb] = j;
+                    nb++;
+                }
+            }
+        }
+    P->rho[i] = s->prm.mass * s->kern.c_poly6 * sum;
+    P->nnb[i] = nb;
+}
+
+/* The density of the particles of one cell: the candidates of its 3^d cells
+ * are gathered once into a compact buffer (they are the same for every
+ * particle of the cell), then each particle scans that buffer in order.
+ * The sums run over the same candidates in the same order as density_one,
+ * so the two give bitwise the same result. */
+struct cand_buf {
+    double *x, *y, *z, *r2;
+    int *j;
+    int cap;
+};
+
+static int cand_reserve(struct cand_buf *b, int need)
+{
+    if (need <= b->cap)
+        return 0;
+    int cap = b->cap ? b->cap : 256;
+    while (cap < need)
+        cap *= 2;
+    double *x = realloc(b->x, (size_t)cap * sizeof *x);
+    if (x) b->x = x;
+    double *y = realloc(b->y, (size_t)cap * sizeof *y);
+    if (y) b->y = y;
+    double *z = realloc(b->z, (size_t)cap * sizeof *z);
+    if (z) b->z = z;
+    double *r2 = realloc(b->r2, (size_t)cap * sizeof *r2);
+    if (r2) b->r2 = r2;
+    int *j = realloc(b->j, (size_t)cap * sizeof *j);
+    if (j) b->j = j;
+    if (!x || !y || !z || !r2 || !j)
+        return -1;
+    b->cap = cap;
+    return 0;
+}
+
+static inline __attribute__((always_inline)) int density_cell(struct sph *s, int c,
+                                                              struct cand_buf *b, const int dim)
+{
+    const struct grid *g = &s->grid;
+    struct sph_particles *P = &s->P;
+    int p0 = g->cell_start[c], p1 = g->cell_start[c + 1];
+    if (p0 == p1)
+        return 0;
+    int run[25][2];
+    int nr = candidate_runs(s, dim, P->x[p0], P->y[p0], dim == 3 ? P->z[p0] : 0.0, run);
+    int m = 0;
+    for (int r = 0; r < nr; r++)
+        m += run[r][1] - run[r][0];
+    if (cand_reserve(b, m))
+        return -1;
+    m = 0;
+    for (int r = 0; r < nr; r++)
+        for (int j = run[r][0]; j < run[r][1]; j++, m++) {
+            b->x[m] = P->x[j];
+            b->y[m] = P->y[j];
+            b->z[m] = dim == 3 ? P->z[j] : 0.0;
+            b->j[m] = j;
+        }
+    const double h2 = s->kern.h2, f = s->prm.mass * s->kern.c_poly6;
+    const int cap = s->nbcap;
+    const double *bx = b->x, *by = b->y, *bz = b->z;
+    for (int i = p0; i < p1; i++) {
+        const double xi = P->x[i], yi = P->y[i], zi = dim == 3 ? P->z[i] : 0.0;
+        int *list = nb_list(s, i);
+        double sum = 0;
+        int nb = 0;
+        /* Two phases: the distances of all candidates (a straight loop the
+         * compiler vectorises), then the few that are inside the support. */
+        double *r2b = b->r2;
+        for (int k = 0; k < m; k++) {
+            double dx = xi - bx[k], dy = yi - by[k], dz = dim == 3 ? zi - bz[k] : 0.0;
+            r2b[k] = dx * dx + dy * dy + dz * dz;
+        }
+        for (int k = 0; k < m; k++) {
+            double r2 = r2b[k];
+            if (r2 < h2) {
+                double d = h2 - r2;
+                sum += d * d * d;
+                int j = b->j[k];
+                if (j != i) {
+                    if (nb < cap)
+                        list[nb] = j;
+                    nb++;
+                }
+            }
+        }
+        P->rho[i] = f * sum;
+        P->nnb[i] = nb;
+    }
+    return 0;
+}
+
+static void density_pass(struct sph *s)
+{
+    const int n = s->P.n;
+    if (s->brute) {
+        if (s->prm.dim == 3) {
+#pragma omp parallel for schedule(static)
+            for (int i = 0; i < n; i++)
+                density_one(s, i, 3);
+        } else {
+#pragma omp parallel for schedule(static)
+            for (int i = 0; i < n; i++)
+                density_one(s, i, 2);
+        }
+        return;
+    }
+    const int ncells = (int)s->grid.ncells, dim = s->prm.dim;
+    int failed = 0;
+#pragma omp parallel reduction(| : failed)
+    {
+        struct cand_buf b = {NULL, NULL, NULL, NULL, NULL, 0};
+#pragma omp for schedule(dynamic, 64)
+        for (int c = 0; c < ncells; c++) {
+            int rc = dim == 3 ? density_cell(s, c, &b, 3) : density_cell(s, c, &b, 2);
+            if (rc) {
+                /* out of memory for the buffer: this cell particle by particle */
+                failed = 1;
+                for (int i = s->grid.cell_start[c]; i < s->grid.cell_start[c + 1]; i++) {
+                    if (dim == 3)
+                        density_one(s, i, 3);
+                    else
+                        density_one(s, i, 2);
+                }
+            }
+        }
+        free(b.x), free(b.y), free(b.z), free(b.r2), free(b.j);
+    }
+    (void)failed;
+}
+
+/* Equation of state: gas p = k (rho - rho0) (Mueller eq. 12) or Tait
+ * p = B ((rho/rho0)^7 - 1). */
+static void pressure_pass(struct sph *s)
+{
+    struct sph_particles *P = &s->P;
+    const struct sph_params *q = &s->prm;
+    const int n = P->n;
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; i++) {
+        double p;
+        if (q->eos == EOS_GAS) {
+            p = q->k * (P->rho[i] - q->rho0);
+        } else {
+            double r = P->rho[i] / q->rho0, r2 = r * r, r4 = r2 * r2;
+            p = q->tait_B * (r4 * r2 * r - 1.0);
+        }
+        if (q->clamp_negative && p < 0)
+            p = 0;
+        P->p[i] = p;
+        s->spare[i] = 1.0 / P->rho[i];
+    }
+}
+
+/* Forces (Mueller eqs. 10 and 14, symmetric pair terms):
+ *   a_i = -sum_j m (p_i + p_j) / (2 rho_i rho_j) grad W_spiky
+ *         + mu sum_j m (v_j - v_i) / (rho_i rho_j) lap W_visc
+ *         - sum_j m Pi_ij grad W_spiky        (Monaghan, when alpha > 0)
+ *         + g
+ * with Pi_ij = -alpha c mu_ij / rho_bar, mu_ij = hs v_ij.r_ij / (r^2 + 0.01 hs^2)
+ * for approaching pairs (v_ij.r_ij < 0), hs = h/2 the smoothing length.
+ * Each pair term is antisymmetric in (i, j) once multiplied by m_i, so the
+ * total momentum is conserved to round-off. */
+static inline __attribute__((always_inline)) double force_one(struct sph *s, int i,
+                                                               const int dim)
+{
+    struct sph_particles *P = &s->P;
+    const struct kernel *k = &s->kern;
+    const struct sph_params *q = &s->prm;
+    const double m = q->mass, h = k->h, h2 = k->h2, mu = q->mu, alpha = q->alpha, c = q->c;
+    const double hs = 0.5 * h, eta2 = 0.01 * hs * hs, eps = q->xsph, cs = k->c_spiky;
+    const double *x = P->x, *y = P->y, *z = P->z, *vx = P->vx, *vy = P->vy, *vz = P->vz;
+    const double *rho = P->rho, *pr = P->p, *irho = s->spare;
+    const double xi = x[i], yi = y[i], zi = dim == 3 ? z[i] : 0.0;
+    const double vxi = vx[i], vyi = vy[i], vzi = dim == 3 ? vz[i] : 0.0;
+    const double pi = pr[i], rhoi = rho[i], irhoi = irho[i];
+    double fx = 0, fy = 0, fz = 0; /* pressure + artificial viscosity, per unit rho_i */
+    double gx = 0, gy = 0, gz = 0; /* viscosity sum */
+    double sx = 0, sy = 0, sz = 0; /* XSPH sum */
+    /* The neighbours found by the density pass, in the same (cell) order; a
+     * particle whose list overflowed scans its cells again. */
+    const int nnb = P->nnb[i], listed = nnb <= s->nbcap;
+    const int *list = nb_list(s, i);
+    int run[25][2];
+    int nr = listed ? 1 : candidate_runs(s, dim, xi, yi, zi, run);
+    if (listed) {
+        run[0][0] = 0;
+        run[0][1] = nnb;
+    }
+    for (int rr = 0; rr < nr; rr++)
+        for (int jj = run[rr][0]; jj < run[rr][1]; jj++) {
+            const int j = listed ? list[jj] : jj;
+            double dx = xi - x[j], dy = yi - y[j], dz = dim == 3 ? zi - z[j] : 0.0;
+            double r2 = dx * dx + dy * dy + dz * dz;
+            if (!(r2 < h2) || j == i)
+                continue;
+            double r = sqrt(r2);
+            double hr = h - r;
+            double rhoj = rho[j], irhoj = irho[j];
+            /* grad W_spiky = gw * (dx, dy, dz), gw = -Cs (h - r)^2 / r */
+            double gw = r > 0 ? -cs * hr * hr / r : 0.0;
+            double coef = -0.5 * m * (pi + pr[j]) * irhoi * irhoj;
+            double dvx = vx[j] - vxi, dvy = vy[j] - vyi, dvz = dim == 3 ? vz[j] - vzi : 0.0;
+            if (alpha > 0) {
+                double vr = -(dvx * dx + dvy * dy + dvz * dz); /* v_ij . r_ij */
+                if (vr < 0) {
+                    double muij = hs * vr / (r2 + eta2);
+                    coef -= m * (-alpha * c * muij / (0.5 * (rhoi + rhoj)));
+                }
+            }
+            fx += coef * gw * dx;
+            fy += coef * gw * dy;
+            fz += coef * gw * dz;
+            double lap = k->c_visc * hr * irhoj;
+            gx += dvx * lap;
+            gy += dvy * lap;
+            gz += dvz * lap;
+            if (eps > 0) {
+                double d = h2 - r2;
+                double w = k->c_poly6 * d * d * d * m / (0.5 * (rhoi + rhoj));
+                sx += dvx * w;
+                sy += dvy * w;
+                sz += dvz * w;
+            }
+        }
+    double vfac = mu * m * irhoi;
+    double ax = fx + vfac * gx + q->g[0];
+    double ay = fy + vfac * gy + q->g[1];
+    double az = dim == 3 ? fz + vfac * gz + q->g[2] : 0.0;
+    P->ax[i] = ax;
+    P->ay[i] = ay;
+    P->az[i] = az;
+    if (eps > 0) {
+        s->xs[0][i] = eps * sx;
+        s->xs[1][i] = eps * sy;
+        s->xs[2][i] = eps * sz;
+    }
+    return ax * ax + ay * ay + az * az;
+}
+
+static void force_pass(struct sph *s)
+{
+    const int n = s->P.n;
+    double amax = 0;
+    if (s->prm.dim == 3) {
+#pragma omp parallel for schedule(static) reduction(max : amax)
+        for (int i = 0; i < n; i++) {
+            double a2 = force_one(s, i, 3);
+            amax = a2 > amax ? a2 : amax;
+        }
+    } else {
+#pragma omp parallel for schedule(static) reduction(max : amax)
+        for (int i = 0; i < n; i++) {
+            double a2 = force_one(s, i, 2);
+            amax = a2 > amax ? a2 : amax;
+        }
+    }
+    s->a_max = sqrt(amax);
+}
+
+/* ---- integration, collisions, sinks ----------------------------------------- */
+
+/* Symplectic Euler: v += a dt, then x += v dt (Mueller's leap-frog is the
+ * same scheme with the velocity at half steps). */
+static void integrate(struct sph *s, double dt)
+{
+    struct sph_particles *P = &s->P;
+    const int n = P->n, dim = s->prm.dim, xs = s->prm.xsph > 0;
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; i++) {
+        P->vx[i] += P->ax[i] * dt;
+        P->vy[i] += P->ay[i] * dt;
+        P->x[i] += (P->vx[i] + (xs ? s->xs[0][i] : 0)) * dt;
+        P->y[i] += (P->vy[i] + (xs ? s->xs[1][i] : 0)) * dt;
+        if (dim == 3) {
+            P->vz[i] += P->az[i] * dt;
+            P->z[i] += (P->vz[i] + (xs ? s->xs[2][i] : 0)) * dt;
+        }
+    }
+}
+
+static void collide(struct sph *s)
+{
+    struct sph_particles *P = &s->P;
+    const int n = P->n;
+    const double r = s->prm.radius;
+    for (int c = 0; c < s->ncol; c++)
+        if (s->col[c].shape == SHAPE_TANK)
+            s->col[c].open = s->t >= s->open_at;
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; i++) {
+        double x[3] = {P->x[i], P->y[i], P->z[i]}, v[3] = {P->vx[i], P->vy[i], P->vz[i]};
+        int hit = 0;
+        for (int c = 0; c < s->ncol; c++)
+            hit |= collider_resolve(&s->col[c], x, v, r);
+        if (hit) {
+            P->x[i] = x[0], P->y[i] = x[1], P->z[i] = x[2];
+            P->vx[i] = v[0], P->vy[i] = v[1], P->vz[i] = v[2];
+        }
+    }
+}
+
+/* Remove the particles inside a sink (keeping the order of the others) and
+ * count their volume m / rho0 as outflow. */
+static void sinks(struct sph *s)
+{
+    if (!s->nsinks)
+        return;
+    struct sph_particles *P = &s->P;
+    int dim = s->prm.dim, w = 0;
+    for (int i = 0; i < P->n; i++) {
+        double x[3] = {P->x[i], P->y[i], P->z[i]};
+        int in_sink = 0;
+        for (int k = 0; k < s->nsinks && !in_sink; k++) {
+            int in = 1;
+            for (int d = 0; d < dim; d++)
+                in &= x[d] >= s->sink_lo[k][d] && x[d] <= s->sink_hi[k][d];
+            in_sink = in;
+        }
+        if (in_sink) {
+            s->removed_sink++;
+            s->outflow_volume += s->prm.mass / s->prm.rho0;
+            continue;
+        }
+        if (w != i) {
+            P->x[w] = P->x[i], P->y[w] = P->y[i], P->z[w] = P->z[i];
+            P->vx[w] = P->vx[i], P->vy[w] = P->vy[i], P->vz[w] = P->vz[i];
+            P->ax[w] = P->ax[i], P->ay[w] = P->ay[i], P->az[w] = P->az[i];
+            P->rho[w] = P->rho[i], P->p[w] = P->p[i], P->nnb[w] = P->nnb[i], P->id[w] = P->id[i];
+        }
+        w++;
+    }
+    P->n = w;
+}
+
+double sph_dt_limits(const struct sph *s, double *cfl_limit, double *force_limit,
+                     double *visc_limit)
+{
+    const struct sph_params *q = &s->prm;
+    double h = q->h;
+    *cfl_limit = q->cfl * h / (q->c + s->v_max);
+    *force_limit = s->a_max > 0 ? 0.25 * sqrt(h / s->a_max) : HUGE_VAL;
+    *visc_limit = q->mu > 0 ? 0.125 * h * h * q->rho0 / q->mu : HUGE_VAL;
+    return fmin(*cfl_limit, fmin(*force_limit, *visc_limit));
+}
+
+int sph_update_density(struct sph *s)
+{
+    if (neighbours_build(s))
+        return -1;
+    density_pass(s);
+    pressure_pass(s);
+    return 0;
+}
+
+/* First particle (lowest id) that is non-finite or faster than the bound. */
+static int check_stability(struct sph *s, double dt, char *err, size_t cap)
+{
+    struct sph_particles *P = &s->P;
+    double vmax2 = 0, bound2 = s->prm.max_speed * s->prm.max_speed;
+    int bad = -1, bad_id = 0;
+    const char *what = NULL;
+    double val = 0;
+    for (int i = 0; i < P->n; i++) {
+        double v2 = P->vx[i] * P->vx[i] + P->vy[i] * P->vy[i] + P->vz[i] * P->vz[i];
+        int fin = isfinite(P->x[i]) && isfinite(P->y[i]) && isfinite(P->z[i]) && isfinite(v2);
+        if (!fin || v2 > bound2) {
+            if (bad < 0 || P->id[i] < bad_id) {
+                bad = i;
+                bad_id = P->id[i];
+                what = !fin ? "a non-finite position or velocity" : "speed";
+                val = sqrt(v2);
+            }
+            continue;
+        }
+        if (v2 > vmax2)
+            vmax2 = v2;
+    }
+    s->v_max = sqrt(vmax2);
+    if (bad < 0)
+        return 0;
+    double cl, fl, vl;
+    sph_dt_limits(s, &cl, &fl, &vl);
+    char hint[256];
+    double cfl_plain = s->prm.cfl * s->prm.h / (s->prm.c + 0); /* at rest */
+    if (!isnan(s->prm.dt_fixed) && s->prm.dt_fixed > fmin(cfl_plain, vl))
+        snprintf(hint, sizeof hint,
+                 "the fixed dt = %g s exceeds the %s limit %.3g s: use a smaller fluid.dt or "
+                 "dt = auto",
+                 s->prm.dt_fixed, s->prm.dt_fixed > cfl_plain ? "CFL" : "viscous",
+                 s->prm.dt_fixed > cfl_plain ? cfl_plain : vl);
+    else
+        snprintf(hint, sizeof hint,
+                 "dt = %.3g s (limits: CFL %.3g, force %.3g, viscous %.3g s): try a smaller "
+                 "fluid.cfl, more viscosity or artificial_viscosity",
+                 dt, cl, fl, vl);
+    if (what[0] == 's')
+        snprintf(err, cap,
+                 "unstable at t = %.6g s, step %ld: particle %d has speed %.3g m/s, above the "
+                 "bound %.3g m/s (fluid.max_speed); %s",
+                 s->t, s->steps, bad_id, val, s->prm.max_speed, hint);
+    else
+        snprintf(err, cap, "unstable at t = %.6g s, step %ld: particle %d has %s; %s", s->t,
+                 s->steps, bad_id, what, hint);
+    return -1;
+}
+
+int sph_step(struct sph *s, double dt, char *err, size_t cap)
+{
+    double t0 = util_now();
+    if (neighbours_build(s)) {
+        snprintf(err, cap, "out of memory building the grid");
+        return -2;
+    }
+    double t1 = util_now();
+    density_pass(s);
+    pressure_pass(s);
+    double t2 = util_now();
+    force_pass(s);
+    double t3 = util_now();
+    integrate(s, dt);
+    double t4 = util_now();
+    s->t += dt;
+    s->steps++;
+    s->dt_last = dt;
+    collide(s);
+    sinks(s);
+    double t5 = util_now();
+    s->phase_seconds[PH_GRID] += t1 - t0;
+    s->phase_seconds[PH_DENSITY] += t2 - t1;
+    s->phase_seconds[PH_FORCES] += t3 - t2;
+    s->phase_seconds[PH_INTEGRATE] += t4 - t3;
+    s->phase_seconds[PH_COLLIDE] += t5 - t4;
+    return check_stability(s, dt, err, cap);
+}
+
+int sph_advance(struct sph *s, double t_end, char *err, size_t cap)
+{
+    while (s->t < t_end) {
+        double dt;
+        if (!isnan(s->prm.dt_fixed)) {
+            dt = s->prm.dt_fixed;
+        } else {
+            double cl, fl, vl;
+            dt = sph_dt_limits(s, &cl, &fl, &vl);
+        }
+        /* Land exactly on t_end; avoid a sliver of a last step. */
+        double left = t_end - s->t;
+        if (dt >= left)
+            dt = left;
+        else if (dt > 0.75 * left)
+            dt = 0.5 * left;
+        if (!(dt > 0)) {
+            snprintf(err, cap, "time step collapsed to %g s at t = %g s", dt, s->t);
+            return -1;
+        }
+        int rc = sph_step(s, dt, err, cap);
+        if (rc)
+            return rc;
+        if (left - dt <= 1e-12 * fmax(1.0, t_end))
+            s->t = t_end;
+    }
+    return 0;
+}
+
+void sph_stats(const struct sph *s, const double *probe_lo, const double *probe_hi,
+               struct sph_stats *st)
+{
+    const struct sph_particles *P = &s->P;
+    memset(st, 0, sizeof *st);
+    st->particles = P->n;
+    st->front_x = -HUGE_VAL;
+    double m = s->prm.mass, rho0 = s->prm.rho0;
+    double full = 0.9 * s->lattice_neighbours, err_sum = 0, v2max = 0;
+    long nfull = 0, nb = 0;
+    int dim = s->prm.dim;
+    /* level: equivalent flat-surface height from the particle volume in the
+     * probe column, narrowed by 1.5 h from its side walls. */
+    double area = 1, lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+    long in_probe = 0;
+    if (probe_lo) {
+        for (int d = 0; d < dim; d++) {
+            lo[d] = probe_lo[d];
+            hi[d] = probe_hi[d];
+            if (d != 1) {
+                lo[d] += 1.5 * s->prm.h;
+                hi[d] -= 1.5 * s->prm.h;
+                area *= fmax(hi[d] - lo[d], 1e-12);
+            }
+        }
+    }
+    for (int i = 0; i < P->n; i++) {
+        double v2 = P->vx[i] * P->vx[i] + P->vy[i] * P->vy[i] + P->vz[i] * P->vz[i];
+        st->kinetic_energy += 0.5 * m * v2;
+        st->momentum[0] += m * P->vx[i];
+        st->momentum[1] += m * P->vy[i];
+        st->momentum[2] += m * P->vz[i];
+        v2max = fmax(v2max, v2);
+        st->front_x = fmax(st->front_x, P->x[i]);
+        nb += P->nnb[i];
+        if (P->nnb[i] >= full) {
+            double e = fabs(P->rho[i] - rho0) / rho0;
+            st->density_error_max = fmax(st->density_error_max, e);
+            err_sum += e;
+            nfull++;
+        }
+        if (probe_lo) {
+            double x[3] = {P->x[i], P->y[i], P->z[i]};
+            int in = 1;
+            for (int d = 0; d < dim; d++)
+                in &= x[d] >= lo[d] && x[d] <= hi[d];
+            in_probe += in;
+        }
+    }
+    st->v_max = sqrt(v2max);
+    st->density_error_mean = nfull ? err_sum / nfull : 0;
+    st->mean_neighbours = P->n ? (double)nb / P->n : 0;
+    if (P->n == 0)
+        st->front_x = NAN;
+    st->level = probe_lo ? lo[1] + in_probe * (m / rho0) / area : NAN;
+}
+
+/* ---- from a scene ------------------------------------------------------------ */
+
+struct sph *sph_create_from_scene(const struct scene *sc, char *err, size_t cap)
+{
+    struct sph_params prm;
+    sph_params_from_scene(&prm, sc);
+    int dim = prm.dim;
+    double lo[3], hi[3];
+    if (sc->domain.present) {
+        memcpy(lo, sc->domain.min, sizeof lo);
+        memcpy(hi, sc->domain.max, sizeof hi);
+    } else {
+        /* The bounds of everything finite, with a margin of 2 h. */
+        for (int d = 0; d < 3; d++) {
+            lo[d] = HUGE_VAL;
+            hi[d] = -HUGE_VAL;
+        }
+        struct collider c;
+        for (int i = 0; i < sc->ncolliders; i++) {
+            double a[3], b[3];
+            collider_from_scene(&c, &sc->colliders[i], dim);
+            if (!collider_bounds(&c, a, b))
+                continue;
+            for (int d = 0; d < dim; d++) {
+                lo[d] = fmin(lo[d], a[d]);
+                hi[d] = fmax(hi[d], b[d]);
+            }
+        }
+        for (int i = 0; i < sc->nblocks + sc->nsinks; i++) {
+            const double *a = i < sc->nblocks ? sc->blocks[i].min : sc->sinks[i - sc->nblocks].min;
+            const double *b = i < sc->nblocks ? sc->blocks[i].max : sc->sinks[i - sc->nblocks].max;
+            for (int d = 0; d < dim; d++) {
+                lo[d] = fmin(lo[d], a[d]);
+                hi[d] = fmax(hi[d], b[d]);
+            }
+        }
+        for (int d = 0; d < dim; d++) {
+            lo[d] -= 2 * prm.h;
+            hi[d] += 2 * prm.h;
+        }
+    }
+    struct sph *s = sph_create(&prm, lo, hi, err, cap);
+    if (!s)
+        return NULL;
+    for (int i = 0; i < sc->ncolliders; i++) {
+        struct collider c;
+        collider_from_scene(&c, &sc->colliders[i], dim);
+        sph_add_collider(s, &c);
+    }
+    for (int i = 0; i < sc->nsinks && i < SPH_MAX_SINKS; i++) {
+        memcpy(s->sink_lo[i], sc->sinks[i].min, sizeof s->sink_lo[i]);
+        memcpy(s->sink_hi[i], sc->sinks[i].max, sizeof s->sink_hi[i]);
+        s->nsinks++;
+    }
+    s->open_at = sc->tank.open_at;
+    for (int i = 0; i < sc->nblocks; i++)
+        if (sph_add_block(s, sc->blocks[i].min, sc->blocks[i].max, sc->blocks[i].velocity) < 0) {
+            snprintf(err, cap, "out of memory filling block %d", i + 1);
+            sph_destroy(s);
+            return NULL;
+        }
+    /* Lattice points inside a solid collider are not fluid. */
+    struct sph_particles *P = &s->P;
+    int w = 0;
+    for (int i = 0; i < P->n; i++) {
+        double x[3] = {P->x[i], P->y[i], P->z[i]};
+        int ok = 1;
+        for (int c = 0; c < s->ncol && ok; c++)
+            ok = collider_phi(&s->col[c], x) > 0;
+        if (ok) {
+            P->x[w] = P->x[i], P->y[w] = P->y[i], P->z[w] = P->z[i];
+            P->vx[w] = P->vx[i], P->vy[w] = P->vy[i], P->vz[w] = P->vz[i];
+            P->id[w] = w;
+            w++;
+        }
+    }
+    P->n = w;
+    if (P->n == 0) {
+        snprintf(err, cap, "no fluid: every [block] lattice point is inside a collider");
+        sph_destroy(s);
+        return NULL;
+    }
+    return s;
+}

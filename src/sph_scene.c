@@ -1,0 +1,309 @@
+/*
+ * sph_scene.c - SPH scenes as a kind of the runner: the solver advanced
+ * frame by frame, its diagnostics as the time series, its film, and for
+ * tanks with an orifice the comparison with the perfect fluid (tower model).
+ *
+ * Real tank vs perfect tank: at the opening time the SPH level h0 above the
+ * orifice centre starts the Torricelli drain of a tank of the same section
+ * S and orifice area s (2D: per unit depth, S = width, s = slot height), Cd
+ * = Cv = 1.  The measured flow is q = -dV/dt of the water still in the tank
+ * (centred difference over flow_window), and the measured discharge
+ * coefficient is the mean of q / (s sqrt(2 g h)) over the steady part of the
+ * drain: from 3 windows after the opening until the head has fallen to 30%
+ * of h0 (or the end of the run).
+ */
+#include <cjson/cJSON.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fluid/film.h"
+#include "fluid/overlay.h"
+#include "fluid/plot.h"
+#include "fluid/record.h"
+#include "fluid/render.h"
+#include "fluid/runner.h"
+#include "fluid/scene.h"
+#include "fluid/sph.h"
+#include "fluid/sph_film.h"
+#include "fluid/sph_tank.h"
+#include "fluid/tower.h"
+#include "fluid/util.h"
+#include "fluid/vtk.h"
+
+enum {
+    C_T, C_DT, C_STEPS, C_KE, C_DERR_MAX, C_DERR_MEAN, C_VMAX, C_FRONT, C_LEVEL, C_OUTFLOW,
+    C_PARTICLES, C_REMOVED, C_TANK_VOLUME, C_Q, C_H_TOR, C_Q_TOR, C_JET_X, C_NCOLS
+};
+
+static const char *const sph_columns[C_NCOLS] = {
+    "t", "dt", "steps", "kinetic_energy", "density_error_max", "density_error_mean", "v_max",
+    "front_x", "level", "outflow_volume", "particles", "removed", "tank_volume", "q",
+    "h_torricelli", "q_torricelli", "jet_x"};
+
+struct sph_scene {
+    const struct scene *sc;
+    const struct run_options *opt;
+    struct sph *s;
+    int nframes;
+    int particles0;
+    double wall0;
+    double derr_max_run; /* over the samples */
+    double mean_nb_sum;
+    int nsamples_taken;
+    struct sph_tank tank; /* the orifice comparison (tank.present) */
+    struct sph_film *film;
+    struct vtk_series *vtk;
+    char vtk_dir[600];
+};
+
+static void *sph_scene_create(const struct scene *sc, const struct run_options *o, char *err,
+                              size_t cap)
+{
+    struct sph_scene *ss = fluid_alloc(1, sizeof *ss, "sph scene");
+    if (!ss) {
+        snprintf(err, cap, "out of memory");
+        return NULL;
+    }
+    ss->sc = sc;
+    ss->opt = o;
+    ss->s = sph_create_from_scene(sc, err, cap);
+    if (!ss->s) {
+        free(ss);
+        return NULL;
+    }
+    ss->s->brute = o->brute_neighbours;
+    ss->particles0 = ss->s->P.n;
+    ss->nframes = (int)floor(sc->scene.duration * sc->scene.fps + 1e-9) + 1;
+    ss->wall0 = util_now();
+    sph_tank_init(&ss->tank, sc, ss->s);
+    /* The time step limits, before running; warn when a fixed dt exceeds them. */
+    double cl, fl, vl;
+    sph_dt_limits(ss->s, &cl, &fl, &vl);
+    const struct sph_params *p = &ss->s->prm;
+    if (!o->quiet) {
+        fprintf(stderr,
+                "fluid: %d particles, h = %g m, mass %.4g kg, c = %.3g m/s; dt limits: CFL %.3g "
+                "s, force %.3g s, viscous %.3g s; dt = %s\n",
+                ss->s->P.n, p->h, p->mass, p->c, cl, fl, vl,
+                isnan(p->dt_fixed) ? "auto" : "fixed");
+    }
+    if (!isnan(p->dt_fixed) && p->dt_fixed > fmin(cl, fmin(fl, vl)))
+        fprintf(stderr, "fluid: warning: the fixed dt = %g s exceeds the %s limit %.3g s\n",
+                p->dt_fixed, p->dt_fixed > cl ? "CFL" : p->dt_fixed > fl ? "force" : "viscous",
+                p->dt_fixed > cl ? cl : p->dt_fixed > fl ? fl : vl);
+    return ss;
+}
+
+static void sph_scene_destroy(void *self)
+{
+    struct sph_scene *ss = self;
+    if (!ss)
+        return;
+    vtk_series_close(ss->vtk);
+    sph_film_destroy(ss->film);
+    sph_tank_free(&ss->tank);
+    sph_destroy(ss->s);
+    free(ss);
+}
+
+static double sph_scene_end_time(void *self)
+{
+    return ((struct sph_scene *)self)->sc->scene.duration;
+}
+
+static int sph_scene_nframes(void *self)
+{
+    return ((struct sph_scene *)self)->nframes;
+}
+
+static double sph_scene_frame_time(void *self, int k)
+{
+    struct sph_scene *ss = self;
+    return k / ss->sc->scene.fps;
+}
+
+static int sph_scene_advance(void *self, double t, char *err, size_t cap)
+{
+    struct sph_scene *ss = self;
+    int rc = sph_advance(ss->s, t, err, cap);
+    if (rc == 0)
+        sph_tank_track(&ss->tank, ss->s);
+    return rc;
+}
+
+static void sph_scene_sample(void *self, double *row)
+{
+    struct sph_scene *ss = self;
+    const struct scene *sc = ss->sc;
+    struct sph_stats st;
+    sph_stats(ss->s, sc->probe.present ? sc->probe.min : NULL,
+              sc->probe.present ? sc->probe.max : NULL, &st);
+    row[C_T] = ss->s->t;
+    row[C_DT] = ss->s->dt_last;
+    row[C_STEPS] = (double)ss->s->steps;
+    row[C_KE] = st.kinetic_energy;
+    row[C_DERR_MAX] = st.density_error_max;
+    row[C_DERR_MEAN] = st.density_error_mean;
+    row[C_VMAX] = st.v_max;
+    row[C_FRONT] = st.front_x;
+    row[C_LEVEL] = st.level;
+    row[C_OUTFLOW] = ss->s->outflow_volume;
+    row[C_PARTICLES] = st.particles;
+    row[C_REMOVED] = (double)(ss->s->removed_domain + ss->s->removed_sink);
+    sph_tank_sample(&ss->tank, ss->s, st.level, &row[C_TANK_VOLUME], &row[C_H_TOR],
+                    &row[C_Q_TOR], &row[C_JET_X]);
+    row[C_Q] = NAN; /* filled by finalize (centred difference) */
+    if (ss->s->t > 0)
+        ss->derr_max_run = fmax(ss->derr_max_run, st.density_error_max);
+    ss->mean_nb_sum += st.mean_neighbours;
+    ss->nsamples_taken++;
+    if (ss->opt->vtk && ss->opt->outdir_resolved) {
+        if (!ss->vtk)
+            ss->vtk = vtk_series_open(ss->opt->outdir_resolved);
+        if (ss->vtk)
+            vtk_series_write(ss->vtk, ss->s);
+    }
+}
+
+static int sph_scene_draw(void *self, struct render *r, struct frame_hud *hud)
+{
+    struct sph_scene *ss = self;
+    if (!ss->film) {
+        ss->film = sph_film_create(ss->sc, ss->s);
+        if (!ss->film)
+            return -1;
+    }
+    return sph_film_draw(ss->film, r, hud, ss->s, &ss->tank);
+}
+
+static void sph_scene_finalize(void *self, struct record_series *ts)
+{
+    struct sph_scene *ss = self;
+    sph_tank_finalize(&ss->tank, ts, C_T, C_TANK_VOLUME, C_Q, C_LEVEL, ss->sc->scene.fps);
+}
+
+static void sph_scene_summary(void *self, cJSON *root)
+{
+    struct sph_scene *ss = self;
+    struct sph *s = ss->s;
+    const struct sph_params *p = &s->prm;
+    record_json_add(root, "dim", p->dim);
+    record_json_add(root, "particles", ss->particles0);
+    record_json_add(root, "particles_final", s->P.n);
+    record_json_add(root, "steps", (double)s->steps);
+    record_json_add(root, "sim_time", s->t);
+    double sim_wall = 0;
+    for (int i = 0; i < PH_COUNT; i++)
+        sim_wall += s->phase_seconds[i];
+    /* particle-steps summed over the steps as they ran is n0 * steps to within
+     * the removed particles; use the initial count, as benchmarks do */
+    record_json_add(root, "particle_steps_per_second",
+                    sim_wall > 0 ? (double)ss->particles0 * s->steps / sim_wall : NAN);
+    record_json_add(root, "mean_neighbours",
+                    ss->nsamples_taken ? ss->mean_nb_sum / ss->nsamples_taken : NAN);
+    record_json_add(root, "density_error_max", ss->derr_max_run);
+    record_json_add(root, "removed", (double)(s->removed_domain + s->removed_sink));
+    record_json_add(root, "removed_domain", (double)s->removed_domain);
+    record_json_add(root, "removed_sink", (double)s->removed_sink);
+    record_json_add(root, "outflow_volume", s->outflow_volume);
+    record_json_add(root, "particle_mass", p->mass);
+    record_json_add(root, "kernel_radius", p->h);
+    record_json_add(root, "sound_speed", p->c);
+    record_json_add(root, "bytes_per_particle", sph_bytes_per_particle(s));
+    cJSON *ph = cJSON_AddObjectToObject(root, "phase_seconds");
+    static const char *const names[PH_COUNT] = {"grid", "density", "forces", "integrate",
+                                                "collide"};
+    for (int i = 0; i < PH_COUNT; i++)
+        record_json_add(ph, names[i], s->phase_seconds[i]);
+    sph_tank_summary(&ss->tank, root);
+}
+
+static int plot_columns(const struct record_series *ts, int cy, const char *title,
+                        const char *ylabel, const char *path, int cy2, const char *label1,
+                        const char *label2)
+{
+    int n = ts->rows;
+    double *x = fluid_alloc((size_t)n, sizeof *x, "plot");
+    double *y = fluid_alloc((size_t)n, sizeof *y, "plot");
+    double *y2 = fluid_alloc((size_t)n, sizeof *y2, "plot");
+    int rc = -1;
+    if (x && y && y2) {
+        for (int i = 0; i < n; i++) {
+            x[i] = record_series_get(ts, i, C_T);
+            y[i] = record_series_get(ts, i, cy);
+            y2[i] = cy2 >= 0 ? record_series_get(ts, i, cy2) : NAN;
+        }
+        struct plot_series s[2] = {
+            {x, y, n, label1, {0.0, 0.447, 0.698}, 0, 2.5},
+            {x, y2, n, label2, {0.835, 0.369, 0.0}, 1, 2},
+        };
+        struct plot_spec p = {title, "t (s)", ylabel, s, cy2 >= 0 ? 2 : 1, 0, x[n - 1],
+                              NAN, NAN, 0, 0, 0, 0};
+        rc = plot_write_png(&p, 1000, 620, path);
+    }
+    free(x);
+    free(y);
+    free(y2);
+    return rc;
+}
+
+static int sph_scene_plots(void *self, const struct record_series *ts, const char *dir)
+{
+    struct sph_scene *ss = self;
+    char path[1100], title[200];
+    const char *name = ss->sc->scene.name;
+    int rc = 0;
+    snprintf(path, sizeof path, "%s/front.png", dir);
+    snprintf(title, sizeof title, "%s: front position (largest x of the fluid)", name);
+    rc |= plot_columns(ts, C_FRONT, title, "front x (m)", path, -1, NULL, NULL);
+    snprintf(path, sizeof path, "%s/energy.png", dir);
+    snprintf(title, sizeof title, "%s: kinetic energy", name);
+    rc |= plot_columns(ts, C_KE, title, ss->s->prm.dim == 3 ? "E (J)" : "E (J/m)", path, -1,
+                       NULL, NULL);
+    snprintf(path, sizeof path, "%s/density_error.png", dir);
+    snprintf(title, sizeof title, "%s: density error |rho - rho0| / rho0", name);
+    rc |= plot_columns(ts, C_DERR_MAX, title, "density error", path, C_DERR_MEAN, "max",
+                       "mean");
+    if (ss->sc->probe.present) {
+        snprintf(path, sizeof path, "%s/level.png", dir);
+        snprintf(title, sizeof title, "%s: level in the probe column", name);
+        rc |= plot_columns(ts, C_LEVEL, title, "level (m)", path, -1, NULL, NULL);
+    }
+    if (ss->tank.present) {
+        snprintf(path, sizeof path, "%s/level_vs_torricelli.png", dir);
+        snprintf(title, sizeof title, "%s: level, SPH and perfect fluid (Torricelli)", name);
+        rc |= plot_columns(ts, C_LEVEL, title, "level (m)", path, C_H_TOR, "SPH",
+                           "Torricelli, Cd = 1");
+        snprintf(path, sizeof path, "%s/flow_vs_torricelli.png", dir);
+        snprintf(title, sizeof title, "%s: flow through the orifice, SPH and perfect fluid", name);
+        rc |= plot_columns(ts, C_Q, title, ss->s->prm.dim == 3 ? "Q (m^3/s)" : "Q (m^2/s)",
+                           path, C_Q_TOR, "SPH (smoothed)", "Torricelli, Cd = 1");
+    }
+    return rc ? -1 : 0;
+}
+
+static int sph_scene_nsamples(void *self)
+{
+    return ((struct sph_scene *)self)->nframes;
+}
+
+const struct sim_ops sph_scene_ops = {
+    .kind = "sph",
+    .create = sph_scene_create,
+    .destroy = sph_scene_destroy,
+    .end_time = sph_scene_end_time,
+    .nsamples = sph_scene_nsamples,
+    .sample_time = sph_scene_frame_time,
+    .nframes = sph_scene_nframes,
+    .frame_time = sph_scene_frame_time,
+    .advance = sph_scene_advance,
+    .ncols = C_NCOLS,
+    .columns = sph_columns,
+    .sample = sph_scene_sample,
+    .draw = sph_scene_draw,
+    .finalize = sph_scene_finalize,
+    .summary = sph_scene_summary,
+    .plots = sph_scene_plots,
+};

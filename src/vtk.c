@@ -1,0 +1,121 @@
+/*
+ * vtk.c - VTK XML particle files and the .pvd collection.
+ */
+#include "fluid/vtk.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fluid/sph.h"
+#include "fluid/util.h"
+
+struct vtk_series {
+    char dir[700], pvd[760];
+    int frames, cap;
+    double *times;
+};
+
+struct vtk_series *vtk_series_open(const char *outdir)
+{
+    struct vtk_series *v = fluid_alloc(1, sizeof *v, "vtk series");
+    if (!v)
+        return NULL;
+    if (util_path(v->dir, sizeof v->dir, "%s/vtk", outdir) ||
+        util_path(v->pvd, sizeof v->pvd, "%s/particles.pvd", outdir) || util_mkdirs(v->dir)) {
+        fprintf(stderr, "fluid: cannot create %s/vtk\n", outdir);
+        free(v);
+        return NULL;
+    }
+    return v;
+}
+
+static int write_pvd(const struct vtk_series *v)
+{
+    struct util_file f;
+    if (util_file_open(&f, v->pvd))
+        return -1;
+    fprintf(f.fp, "<?xml version=\"1.0\"?>\n"
+                  "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+                  "  <Collection>\n");
+    for (int i = 0; i < v->frames; i++)
+        fprintf(f.fp, "    <DataSet timestep=\"%.17g\" group=\"\" part=\"0\" "
+                      "file=\"vtk/particles_%05d.vtu\"/>\n",
+                v->times[i], i);
+    fprintf(f.fp, "  </Collection>\n</VTKFile>\n");
+    return util_file_commit(&f);
+}
+
+int vtk_series_write(struct vtk_series *v, const struct sph *s)
+{
+    const struct sph_particles *P = &s->P;
+    char path[800];
+    if (util_path(path, sizeof path, "%s/particles_%05d.vtu", v->dir, v->frames))
+        return -1;
+    struct util_file f;
+    if (util_file_open(&f, path))
+        return -1;
+    FILE *fp = f.fp;
+    int n = P->n;
+    fprintf(fp, "<?xml version=\"1.0\"?>\n"
+                "<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+                "  <UnstructuredGrid>\n"
+                "    <Piece NumberOfPoints=\"%d\" NumberOfCells=\"%d\">\n"
+                "      <Points>\n"
+                "        <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n",
+            n, n);
+    for (int i = 0; i < n; i++)
+        fprintf(fp, "%.9g %.9g %.9g\n", P->x[i], P->y[i], P->z[i]);
+    fprintf(fp, "        </DataArray>\n      </Points>\n      <Cells>\n"
+                "        <DataArray type=\"Int32\" Name=\"connectivity\" format=\"ascii\">\n");
+    for (int i = 0; i < n; i++)
+        fprintf(fp, "%d\n", i);
+    fprintf(fp, "        </DataArray>\n"
+                "        <DataArray type=\"Int32\" Name=\"offsets\" format=\"ascii\">\n");
+    for (int i = 0; i < n; i++)
+        fprintf(fp, "%d\n", i + 1);
+    fprintf(fp, "        </DataArray>\n"
+                "        <DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n");
+    for (int i = 0; i < n; i++)
+        fputs("1\n", fp); /* VTK_VERTEX */
+    fprintf(fp, "        </DataArray>\n      </Cells>\n"
+                "      <PointData Scalars=\"density\" Vectors=\"velocity\">\n"
+                "        <DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" "
+                "format=\"ascii\">\n");
+    for (int i = 0; i < n; i++)
+        fprintf(fp, "%.9g %.9g %.9g\n", P->vx[i], P->vy[i], P->vz[i]);
+    fprintf(fp, "        </DataArray>\n"
+                "        <DataArray type=\"Float64\" Name=\"density\" format=\"ascii\">\n");
+    for (int i = 0; i < n; i++)
+        fprintf(fp, "%.9g\n", P->rho[i]);
+    fprintf(fp, "        </DataArray>\n"
+                "        <DataArray type=\"Float64\" Name=\"pressure\" format=\"ascii\">\n");
+    for (int i = 0; i < n; i++)
+        fprintf(fp, "%.9g\n", P->p[i]);
+    fprintf(fp, "        </DataArray>\n"
+                "        <DataArray type=\"Int32\" Name=\"id\" format=\"ascii\">\n");
+    for (int i = 0; i < n; i++)
+        fprintf(fp, "%d\n", P->id[i]);
+    fprintf(fp, "        </DataArray>\n      </PointData>\n    </Piece>\n"
+                "  </UnstructuredGrid>\n</VTKFile>\n");
+    if (util_file_commit(&f))
+        return -1;
+    if (v->frames == v->cap) {
+        int cap = v->cap ? 2 * v->cap : 64;
+        double *t = realloc(v->times, (size_t)cap * sizeof *t);
+        if (!t)
+            return -1;
+        v->times = t;
+        v->cap = cap;
+    }
+    v->times[v->frames++] = s->t;
+    return write_pvd(v);
+}
+
+void vtk_series_close(struct vtk_series *v)
+{
+    if (!v)
+        return;
+    free(v->times);
+    free(v);
+}
