@@ -484,11 +484,11 @@ static const struct key_def keys[] = {
      "m^2/s^2", "k of the gas equation of state (c = sqrt(k))"},
     {"fluid", "sound_speed", T_NUM, FL(sound_speed), "40", 0, 1e6, F_LO_OPEN, K_SPH, NULL, "m/s",
      "c of the Tait equation, B = rho0 c^2 / 7"},
-    {"fluid", "clamp_negative_pressure", T_BOOL, FL(clamp_negative_pressure), "false", 0, 0, 0,
-     K_SPH, NULL, "", "clamp p < 0 to 0 (no tension)"},
+    {"fluid", "clamp_negative_pressure", T_BOOL, FL(clamp_negative_pressure), "true", 0, 0, 0,
+     K_SPH, NULL, "", "clamp p < 0 to 0: no tension where the kernel is cut off at a free surface"},
     {"fluid", "viscosity", T_NUM, FL(viscosity), "0.05", 0, 1e6, 0, K_SPH, NULL, "Pa s",
      "dynamic viscosity mu"},
-    {"fluid", "artificial_viscosity", T_NUM, FL(artificial_viscosity), "0", 0, 10, 0, K_SPH, NULL,
+    {"fluid", "artificial_viscosity", T_NUM, FL(artificial_viscosity), "0.1", 0, 10, 0, K_SPH, NULL,
      "", "Monaghan alpha (a numerical device, 0 = off)"},
     {"fluid", "xsph", T_NUM, FL(xsph), "0", 0, 1, 0, K_SPH, NULL, "",
      "XSPH velocity smoothing epsilon (0 = off)"},
@@ -497,7 +497,7 @@ static const struct key_def keys[] = {
     {"fluid", "cfl", T_NUM, FL(cfl), "0.4", 0, 1, F_LO_OPEN, K_SPH, NULL, "",
      "lambda in dt <= lambda h / (c + v_max)"},
     {"fluid", "max_speed", T_NUM, FL(max_speed), "auto", 0, 1e6, F_AUTO | F_LO_OPEN, K_SPH, NULL,
-     "m/s", "speed that counts as unstable; auto = 10 x (c + sqrt(2 g L))"},
+     "m/s", "speed that counts as unstable; auto = c + 2 sqrt(2 g L) + 2 |v0|"},
 
     {"block", "min", T_VEC, BL(min), NULL, -1e6, 1e6, 0, K_SPH, NULL, "m", "lower corner"},
     {"block", "max", T_VEC, BL(max), NULL, -1e6, 1e6, 0, K_SPH, NULL, "m", "upper corner"},
@@ -682,7 +682,23 @@ static int lower_eq(const char *a, const char *b)
 }
 
 /* Convert one value; 0 on success.  kind is needed for the gravity rule. */
+static int convert_any(const struct key_def *k, const char *text, char *base, int dim, int kind,
+                       int is_default);
+
 static int convert(const struct key_def *k, const char *text, char *base, int dim, int kind)
+{
+    return convert_any(k, text, base, dim, kind, 0);
+}
+
+/* Defaults are written for 3D ("0 -9.81 0"); in 2D their first two
+ * components are taken. */
+static int convert_default(const struct key_def *k, char *base, int dim, int kind)
+{
+    return convert_any(k, k->def, base, dim, kind, 1);
+}
+
+static int convert_any(const struct key_def *k, const char *text, char *base, int dim, int kind,
+                       int is_default)
 {
     void *field = base + k->offset;
     if ((k->flags & (F_AUTO | F_UNSET)) && (lower_eq(text, "auto") || lower_eq(text, "unset")) &&
@@ -725,7 +741,10 @@ static int convert(const struct key_def *k, const char *text, char *base, int di
         }
         int want = (k->type == T_RGB) ? 3 : dim;
         /* The tower is drawn in 3D but its gravity may be written as x y. */
-        int ok = n == want || (k->type == T_VEC && kind == SCENE_TOWER && (n == 2 || n == 3));
+        int ok = n == want || (k->type == T_VEC && kind == SCENE_TOWER && (n == 2 || n == 3)) ||
+                 (is_default && n >= want);
+        if (is_default && n > want)
+            n = want;
         if (!ok)
             return -1;
         double *d = field;
@@ -897,7 +916,7 @@ static int fill_section(struct raw *r, struct scene *sc, int sec, int kind, int 
                             k->unit[0] ? ", in " : "", k->unit);
                 return -1;
             }
-            if (convert(k, k->def, base, dim, kind) != 0) {
+            if (convert_default(k, base, dim, kind) != 0) {
                 set_err(err, "internal: bad default for %s.%s", name, k->key);
                 return -1;
             }

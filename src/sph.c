@@ -26,6 +26,8 @@
 #define SPH_CELLS_PER_H 1
 #endif
 
+static void wall_table(struct sph *s);
+
 static double vnorm3(const double v[3])
 {
     return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
@@ -147,13 +149,19 @@ struct sph *sph_create(const struct sph_params *prm, const double lo[3], const d
         s->dom_hi[d] = d < prm->dim ? hi[d] : 0;
     }
     if (isnan(s->prm.max_speed)) {
-        /* 10 x the fastest a sound wave plus a free fall across the domain. */
+        /* A weakly compressible fluid must stay well below its speed of
+         * sound; faster than c plus twice a free fall across the domain is
+         * a blow-up, not a flow (initial velocities are added when the
+         * blocks are filled). */
         double L = 0;
         for (int d = 0; d < prm->dim; d++)
             L = fmax(L, s->dom_hi[d] - s->dom_lo[d]);
-        s->prm.max_speed = 10.0 * (prm->c + sqrt(2.0 * vnorm3(prm->g) * L));
+        s->prm.max_speed = prm->c + 2.0 * sqrt(2.0 * vnorm3(prm->g) * L);
+        s->auto_max_speed = 1;
     }
     s->a_max = vnorm3(prm->g);
+    s->walls = 1;
+    wall_table(s);
     if (grid_init(&s->grid, prm->dim, s->dom_lo, s->dom_hi, prm->h / SPH_CELLS_PER_H)) {
         snprintf(err, cap, "the domain needs too many grid cells (h = %g m over [%g..%g])",
                  prm->h, lo[0], hi[0]);
@@ -212,6 +220,9 @@ int sph_add_block(struct sph *s, const double lo[3], const double hi[3], const d
             n[d] = 1;
     }
     long total = (long)n[0] * n[1] * n[2];
+    if (s->auto_max_speed)
+        s->prm.max_speed = fmax(s->prm.max_speed, s->prm.c + 2.0 * vnorm3(v) +
+                                                      (s->prm.max_speed - s->prm.c));
     if (total > 50000000L || particles_reserve(s, s->P.n + (int)total))
         return -1;
     int added = 0;
@@ -311,6 +322,117 @@ static inline __attribute__((always_inline)) int candidate_runs(const struct sph
     return nr;
 }
 
+/* ---- walls as fluid at rest -----------------------------------------------------
+ *
+ * A particle near a collider misses the part of its kernel that lies beyond
+ * the surface.  Without a correction its density is too low there, its
+ * pressure vanishes (or pulls), and the fluid piles up against the walls.
+ * The wall is treated as the continuation of the fluid at rest beyond the
+ * tangent plane at the particle's distance d = phi(x):
+ *     rho_wall(d) = rho0 F(d),
+ * F(d) = the share of a full lattice's poly6 sum that lies in the rows
+ * beyond the wall.  A row at distance k s below the particle (s the
+ * spacing) stands for the slab [d - k s - s/2, d - k s + s/2] and counts by
+ * the fraction of that slab behind the surface, which makes F continuous in
+ * d.  The lattice sum (rather than the continuum integral of W) makes a
+ * lattice particle next to a wall have exactly rho0: the continuum version
+ * overshoots by ~1% in the first rows, which is more than the hydrostatic
+ * compression of a weakly compressible column.
+ *
+ * With the wall's pressure mirrored (p_wall = p_i) the symmetric pressure term
+ * of the force pass against those rows is
+ *     a_wall = -(2 p_i / (rho_i rho0)) grad rho_wall = -(2 p_i / rho_i) F'(d) n,
+ * a push along the normal n for p_i > 0 (F' < 0).  It cancels the p_i grad(S)
+ * part of the fluid's own sum (S = 1 - F, the cut Shepard sum), which would
+ * otherwise pull a pressurised particle into the wall. */
+
+static void wall_table(struct sph *s)
+{
+    const struct kernel *k = &s->kern;
+    double sp = s->prm.spacing, h = k->h;
+    int m = (int)ceil(h / sp) + 1, dim = s->prm.dim;
+    /* row sums: R[j] = sum over the lattice row at offset -j s of W */
+    double R[64] = {0}, full = 0;
+    for (int j = -m; j <= m; j++)
+        for (int a = -m; a <= m; a++)
+            for (int c = (dim == 3 ? -m : 0); c <= (dim == 3 ? m : 0); c++) {
+                double w = kernel_poly6(k, sp * sp * (double)(a * a + j * j + c * c));
+                full += w;
+                if (j > 0 && j < 64)
+                    R[j] += w;
+            }
+    for (int t = 0; t <= SPH_WALL_TABLE; t++) {
+        double d = h * t / SPH_WALL_TABLE, f = 0;
+        for (int j = 1; j <= m && j < 64; j++) {
+            double frac = (j * sp - d) / sp + 0.5;
+            frac = frac < 0 ? 0 : frac > 1 ? 1 : frac;
+            f += frac * R[j];
+        }
+        s->wall_F[t] = f / full;
+    }
+}
+
+static inline double wall_F(const struct sph *s, double d)
+{
+    if (d >= s->kern.h)
+        return 0.0;
+    if (d <= 0)
+        return s->wall_F[0];
+    double f = d / s->kern.h * SPH_WALL_TABLE;
+    int k = (int)f;
+    if (k >= SPH_WALL_TABLE)
+        return 0.0;
+    f -= k;
+    return s->wall_F[k] * (1 - f) + s->wall_F[k + 1] * f;
+}
+
+/* F'(d) of the interpolated table (so the force is the gradient of the
+ * density that is used). */
+static inline double wall_dF(const struct sph *s, double d)
+{
+    if (d >= s->kern.h)
+        return 0.0;
+    if (d < 0)
+        d = 0;
+    double step = s->kern.h / SPH_WALL_TABLE;
+    int k = (int)(d / step);
+    if (k >= SPH_WALL_TABLE)
+        return 0.0;
+    return (s->wall_F[k + 1] - s->wall_F[k]) / step;
+}
+
+static inline double wall_density(const struct sph *s, double x, double y, double z)
+{
+    if (!s->walls)
+        return 0.0;
+    double p[3] = {x, y, z}, rho = 0;
+    for (int c = 0; c < s->ncol; c++) {
+        double d = collider_phi(&s->col[c], p);
+        if (d < s->kern.h)
+            rho += s->prm.rho0 * wall_F(s, d);
+    }
+    return rho;
+}
+
+/* p_over_rho = p_i / rho_i; adds the wall pressure acceleration to a. */
+static inline void wall_pressure(const struct sph *s, double x, double y, double z,
+                                 double p_over_rho, double a[3])
+{
+    if (!s->walls || p_over_rho == 0)
+        return;
+    double p[3] = {x, y, z};
+    for (int c = 0; c < s->ncol; c++) {
+        double d = collider_phi(&s->col[c], p);
+        if (d >= s->kern.h)
+            continue;
+        double n[3];
+        collider_normal(&s->col[c], p, 1e-4 * s->kern.h, n);
+        double f = -2.0 * p_over_rho * wall_dF(s, d);
+        for (int k = 0; k < s->prm.dim; k++)
+            a[k] += f * n[k];
+    }
+}
+
 /* rho_i = sum_j m W_poly6(|x_i - x_j|), self included (Mueller eq. 3).
  * One particle; always inlined so that dim is a compile-time constant inside
  * the OpenMP-outlined loops. */
@@ -340,7 +462,7 @@ static inline __attribute__((always_inline)) void density_one(struct sph *s, int
                 }
             }
         }
-    P->rho[i] = s->prm.mass * s->kern.c_poly6 * sum;
+    P->rho[i] = s->prm.mass * s->kern.c_poly6 * sum + wall_density(s, xi, yi, zi);
     P->nnb[i] = nb;
 }
 
@@ -429,7 +551,7 @@ static inline __attribute__((always_inline)) int density_cell(struct sph *s, int
                 }
             }
         }
-        P->rho[i] = f * sum;
+        P->rho[i] = f * sum + wall_density(s, xi, yi, zi);
         P->nnb[i] = nb;
     }
     return 0;
@@ -498,14 +620,22 @@ static void pressure_pass(struct sph *s)
 }
 
 /* Forces (Mueller eqs. 10 and 14, symmetric pair terms):
- *   a_i = -sum_j m (p_i + p_j) / (2 rho_i rho_j) grad W_spiky
+ *   a_i = -sum_j m (p_i + p_j) / (rho_i rho_j) grad W_spiky
  *         + mu sum_j m (v_j - v_i) / (rho_i rho_j) lap W_visc
  *         - sum_j m Pi_ij grad W_spiky        (Monaghan, when alpha > 0)
  *         + g
  * with Pi_ij = -alpha c mu_ij / rho_bar, mu_ij = hs v_ij.r_ij / (r^2 + 0.01 hs^2)
  * for approaching pairs (v_ij.r_ij < 0), hs = h/2 the smoothing length.
  * Each pair term is antisymmetric in (i, j) once multiplied by m_i, so the
- * total momentum is conserved to round-off. */
+ * total momentum is conserved to round-off.
+ *
+ * The pressure term is Mueller's eq. 10 without its factor 1/2.  As printed,
+ * -sum_j V_j (p_i + p_j)/2 grad W_ij tends to -(p_i/2) grad(1) - grad(p)/2
+ * = -grad(p)/2 in the continuum limit (sum_j V_j f_j grad W_ij -> grad f):
+ * half the pressure force, so a column would settle at twice the
+ * hydrostatic pressure rho0 g H.  Dropping the 1/2 keeps the pair term
+ * symmetric and makes p = k (rho - rho0) the mechanical pressure (it is
+ * Mueller's form with k doubled); test_hydrostatic_column checks it. */
 static inline __attribute__((always_inline)) double force_one(struct sph *s, int i,
                                                                const int dim)
 {
@@ -544,7 +674,7 @@ static inline __attribute__((always_inline)) double force_one(struct sph *s, int
             double rhoj = rho[j], irhoj = irho[j];
             /* grad W_spiky = gw * (dx, dy, dz), gw = -Cs (h - r)^2 / r */
             double gw = r > 0 ? -cs * hr * hr / r : 0.0;
-            double coef = -0.5 * m * (pi + pr[j]) * irhoi * irhoj;
+            double coef = -m * (pi + pr[j]) * irhoi * irhoj;
             double dvx = vx[j] - vxi, dvy = vy[j] - vyi, dvz = dim == 3 ? vz[j] - vzi : 0.0;
             if (alpha > 0) {
                 double vr = -(dvx * dx + dvy * dy + dvz * dz); /* v_ij . r_ij */
@@ -569,9 +699,11 @@ static inline __attribute__((always_inline)) double force_one(struct sph *s, int
             }
         }
     double vfac = mu * m * irhoi;
-    double ax = fx + vfac * gx + q->g[0];
-    double ay = fy + vfac * gy + q->g[1];
-    double az = dim == 3 ? fz + vfac * gz + q->g[2] : 0.0;
+    double wall[3] = {0, 0, 0};
+    wall_pressure(s, xi, yi, zi, pi * irhoi, wall);
+    double ax = fx + vfac * gx + wall[0] + q->g[0];
+    double ay = fy + vfac * gy + wall[1] + q->g[1];
+    double az = dim == 3 ? fz + vfac * gz + wall[2] + q->g[2] : 0.0;
     P->ax[i] = ax;
     P->ay[i] = ay;
     P->az[i] = az;
@@ -706,15 +838,17 @@ static int check_stability(struct sph *s, double dt, char *err, size_t cap)
     int bad = -1, bad_id = 0;
     const char *what = NULL;
     double val = 0;
+    const double rho_bound = 2.0 * s->prm.rho0; /* 100% compression: not a liquid */
     for (int i = 0; i < P->n; i++) {
         double v2 = P->vx[i] * P->vx[i] + P->vy[i] * P->vy[i] + P->vz[i] * P->vz[i];
         int fin = isfinite(P->x[i]) && isfinite(P->y[i]) && isfinite(P->z[i]) && isfinite(v2);
-        if (!fin || v2 > bound2) {
+        if (!fin || v2 > bound2 || P->rho[i] > rho_bound) {
             if (bad < 0 || P->id[i] < bad_id) {
                 bad = i;
                 bad_id = P->id[i];
-                what = !fin ? "a non-finite position or velocity" : "speed";
-                val = sqrt(v2);
+                what = !fin ? "a non-finite position or velocity" : v2 > bound2 ? "speed"
+                                                                              : "density";
+                val = what[0] == 'd' ? P->rho[i] : sqrt(v2);
             }
             continue;
         }
@@ -739,7 +873,12 @@ static int check_stability(struct sph *s, double dt, char *err, size_t cap)
                  "dt = %.3g s (limits: CFL %.3g, force %.3g, viscous %.3g s): try a smaller "
                  "fluid.cfl, more viscosity or artificial_viscosity",
                  dt, cl, fl, vl);
-    if (what[0] == 's')
+    if (what[0] == 'd')
+        snprintf(err, cap,
+                 "unstable at t = %.6g s, step %ld: particle %d has density %.4g kg/m^3, twice "
+                 "the rest density or more; %s",
+                 s->t, s->steps, bad_id, val, hint);
+    else if (what[0] == 's')
         snprintf(err, cap,
                  "unstable at t = %.6g s, step %ld: particle %d has speed %.3g m/s, above the "
                  "bound %.3g m/s (fluid.max_speed); %s",
@@ -768,6 +907,9 @@ int sph_step(struct sph *s, double dt, char *err, size_t cap)
     s->t += dt;
     s->steps++;
     s->dt_last = dt;
+    /* Checked before the collisions: a wall would hide a blow-up by killing
+     * the normal velocity of the particles it pushes back every step. */
+    int unstable = check_stability(s, dt, err, cap);
     collide(s);
     sinks(s);
     double t5 = util_now();
@@ -776,7 +918,7 @@ int sph_step(struct sph *s, double dt, char *err, size_t cap)
     s->phase_seconds[PH_FORCES] += t3 - t2;
     s->phase_seconds[PH_INTEGRATE] += t4 - t3;
     s->phase_seconds[PH_COLLIDE] += t5 - t4;
-    return check_stability(s, dt, err, cap);
+    return unstable;
 }
 
 int sph_advance(struct sph *s, double t_end, char *err, size_t cap)
@@ -791,19 +933,20 @@ int sph_advance(struct sph *s, double t_end, char *err, size_t cap)
         }
         /* Land exactly on t_end; avoid a sliver of a last step. */
         double left = t_end - s->t;
-        if (dt >= left)
+        if (dt >= left * (1 - 1e-9))
             dt = left;
         else if (dt > 0.75 * left)
-            dt = 0.5 * left;
+            dt = 0.5 * left; /* two even steps rather than one and a sliver */
         if (!(dt > 0)) {
             snprintf(err, cap, "time step collapsed to %g s at t = %g s", dt, s->t);
             return -1;
         }
+        int last = dt == left;
         int rc = sph_step(s, dt, err, cap);
         if (rc)
             return rc;
-        if (left - dt <= 1e-12 * fmax(1.0, t_end))
-            s->t = t_end;
+        if (last)
+            s->t = t_end; /* no round-off sliver left over */
     }
     return 0;
 }

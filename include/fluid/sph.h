@@ -64,6 +64,7 @@ struct sph_params {
 };
 
 #define SPH_MAX_COLLIDERS 16
+#define SPH_WALL_TABLE 256
 #define SPH_MAX_SINKS 8
 
 struct sph {
@@ -78,6 +79,9 @@ struct sph {
     int nsinks;
     double open_at; /* s: tanks' orifices open at this time */
     int brute;      /* reference O(N^2) neighbour search */
+    int auto_max_speed; /* the instability bound was derived, not given */
+    int walls;      /* colliders act as continuous fluid in density and pressure */
+    double wall_F[SPH_WALL_TABLE + 1]; /* F(d): kernel fraction beyond a wall at d */
     /* evolution */
     double t;
     long steps;

@@ -1,0 +1,561 @@
+/*
+ * test_sph.c - the SPH core against physics: kernel normalisation and
+ * support, grid search equal to brute force, momentum conservation,
+ * hydrostatic pressure, collider responses, thread-count independence and
+ * the instability detector.
+ */
+#include "helpers.h"
+
+#include <omp.h>
+
+#include "fluid/collider.h"
+#include "fluid/grid.h"
+#include "fluid/kernels.h"
+#include "fluid/scene.h"
+#include "fluid/sph.h"
+
+/* Simpson on [0, h] of f(r) * (2 pi r | 4 pi r^2). */
+static double radial_integral(const struct kernel *k, double (*f)(const struct kernel *, double))
+{
+    int n = 20000;
+    double h = k->h, st = h / n, sum = 0;
+    for (int i = 0; i <= n; i++) {
+        double r = i * st, w = (i == 0 || i == n) ? 1 : (i % 2 ? 4 : 2);
+        double shell = k->dim == 3 ? 4 * M_PI * r * r : 2 * M_PI * r;
+        sum += w * f(k, r) * shell;
+    }
+    return sum * st / 3;
+}
+
+static double poly6_r(const struct kernel *k, double r)
+{
+    return kernel_poly6(k, r * r);
+}
+
+static double spiky_r(const struct kernel *k, double r)
+{
+    return kernel_spiky(k, r);
+}
+
+static void test_kernels(void **state)
+{
+    (void)state;
+    for (int dim = 2; dim <= 3; dim++)
+        for (double h = 0.01; h < 2; h *= 4.7) {
+            struct kernel k = kernel_make(dim, h);
+            /* normalisation: the integral over the support is 1 (Simpson with
+             * 2e4 intervals on a polynomial: error far below 1e-4) */
+            assert_double_equal(radial_integral(&k, poly6_r), 1.0, 1e-4);
+            assert_double_equal(radial_integral(&k, spiky_r), 1.0, 1e-4);
+            /* non-negative, compact support */
+            for (int i = 0; i <= 100; i++) {
+                double r = 1.2 * h * i / 100;
+                assert_true(kernel_poly6(&k, r * r) >= 0);
+                if (r >= h) {
+                    assert_true(kernel_poly6(&k, r * r) == 0);
+                    assert_true(kernel_spiky_grad_over_r(&k, r) == 0);
+                    assert_true(kernel_visc_lap(&k, r) == 0);
+                }
+            }
+            /* spiky gradient = numeric derivative of the spiky kernel
+             * (central difference, step 1e-6 h: truncation ~1e-12 relative) */
+            for (int i = 1; i < 50; i++) {
+                double r = h * i / 50, e = 1e-6 * h;
+                double num = (kernel_spiky(&k, r + e) - kernel_spiky(&k, r - e)) / (2 * e);
+                double ana = kernel_spiky_grad_over_r(&k, r) * r;
+                assert_double_equal(ana, num, 1e-6 * fabs(num) + 1e-9 * k.c_spiky * h * h);
+                /* the viscosity Laplacian is positive inside the support */
+                assert_true(kernel_visc_lap(&k, r) > 0);
+            }
+        }
+}
+
+static void test_lattice_mass(void **state)
+{
+    (void)state;
+    /* The mass makes an interior lattice particle have exactly rho0. */
+    for (int dim = 2; dim <= 3; dim++) {
+        struct sph_params p = {0};
+        p.dim = dim;
+        p.spacing = 0.02;
+        p.h = 0.04;
+        p.rho0 = 1000;
+        p.k = 1000;
+        p.c = sqrt(p.k);
+        p.cfl = 0.4;
+        p.dt_fixed = NAN;
+        p.max_speed = NAN;
+        p.radius = 0.01;
+        p.mass = sph_lattice_mass(dim, p.spacing, p.h, p.rho0, NULL);
+        double lo[3] = {-1, -1, -1}, hi[3] = {1, 1, 1}, v[3] = {0, 0, 0};
+        char err[256];
+        struct sph *s = sph_create(&p, lo, hi, err, sizeof err);
+        assert_non_null(s);
+        double blo[3] = {-0.2, -0.2, -0.2}, bhi[3] = {0.2, 0.2, 0.2};
+        assert_true(sph_add_block(s, blo, bhi, v) > 0);
+        assert_int_equal(sph_update_density(s), 0);
+        int checked = 0;
+        for (int i = 0; i < s->P.n; i++) {
+            double r = fmax(fabs(s->P.x[i]), fabs(s->P.y[i]));
+            if (dim == 3)
+                r = fmax(r, fabs(s->P.z[i]));
+            if (r < 0.2 - p.h - 1e-9) {
+                assert_double_equal(s->P.rho[i], 1000, 1e-9);
+                checked++;
+            }
+        }
+        assert_true(checked > 10);
+        sph_destroy(s);
+    }
+}
+
+static unsigned lcg(unsigned *st)
+{
+    *st = *st * 1664525u + 1013904223u;
+    return *st >> 8;
+}
+
+static void test_grid_equals_brute(void **state)
+{
+    (void)state;
+    for (int dim = 2; dim <= 3; dim++) {
+        double lo[3] = {0, 0, 0}, hi[3] = {1, 0.6, 0.8}, h = 0.1;
+        struct grid g;
+        assert_int_equal(grid_init(&g, dim, lo, hi, h), 0);
+        int n = 1500;
+        double *x = malloc(n * sizeof *x), *y = malloc(n * sizeof *y), *z = malloc(n * sizeof *z);
+        unsigned st = 12345u + (unsigned)dim;
+        for (int i = 0; i < n; i++) {
+            double u[3];
+            for (int d = 0; d < 3; d++)
+                u[d] = (lcg(&st) % 100000) / 100000.0 * (hi[d] - lo[d]);
+            /* a third on cell faces, some exactly on the domain edges */
+            if (i % 3 == 0)
+                u[i % dim] = floor(u[i % dim] / h) * h;
+            if (i % 50 == 0)
+                u[0] = hi[0];
+            if (i % 50 == 1)
+                u[1] = 0;
+            x[i] = u[0];
+            y[i] = u[1];
+            z[i] = dim == 3 ? u[2] : 0;
+        }
+        assert_int_equal(grid_build(&g, x, y, z, n), n);
+        int a[2000], b[2000];
+        long total = 0;
+        for (int i = 0; i < n; i++) {
+            int na = grid_neighbours(&g, x, y, z, n, i, h, a, 2000);
+            int nb = grid_neighbours_brute(dim, x, y, z, n, i, h, b, 2000);
+            assert_int_equal(na, nb);
+            for (int k = 0; k < na; k++)
+                assert_int_equal(a[k], b[k]);
+            total += na;
+        }
+        assert_true(total > n); /* the test is not vacuous */
+        /* outside the domain: counted out, never indexed */
+        x[0] = -0.5;
+        y[1] = NAN;
+        assert_int_equal(grid_build(&g, x, y, z, n), n - 2);
+        assert_int_equal(g.cell_of[0], -1);
+        assert_int_equal(g.cell_of[1], -1);
+        free(x), free(y), free(z);
+        grid_free(&g);
+    }
+}
+
+/* A simulation with no gravity over a large domain. */
+static struct sph *blob(int dim, int with_box, double alpha)
+{
+    struct sph_params p = {0};
+    p.dim = dim;
+    p.spacing = 0.02;
+    p.h = dim == 2 ? 0.06 : 0.04;
+    p.rho0 = 1000;
+    p.k = 400;
+    p.c = 20;
+    p.mu = 0.2;
+    p.alpha = alpha;
+    p.cfl = 0.4;
+    p.dt_fixed = NAN;
+    p.max_speed = NAN;
+    p.radius = 0.01;
+    p.clamp_negative = 1;
+    p.mass = sph_lattice_mass(dim, p.spacing, p.h, p.rho0, NULL);
+    double lo[3] = {-2, -2, -2}, hi[3] = {2, 2, 2};
+    char err[256];
+    struct sph *s = sph_create(&p, lo, hi, err, sizeof err);
+    assert_non_null(s);
+    if (with_box) {
+        struct collider c = {0};
+        c.shape = SHAPE_BOX;
+        c.inside = 1;
+        c.dim = dim;
+        for (int d = 0; d < 3; d++) {
+            c.lo[d] = -0.3;
+            c.hi[d] = 0.3;
+        }
+        sph_add_collider(s, &c);
+    }
+    unsigned st = 777;
+    double blo[3] = {-0.16, -0.16, -0.16}, bhi[3] = {0.16, 0.16, 0.16}, v[3] = {0, 0, 0};
+    assert_true(sph_add_block(s, blo, bhi, v) > 0);
+    for (int i = 0; i < s->P.n; i++) {
+        s->P.vx[i] = ((int)(lcg(&st) % 2001) - 1000) * 1e-3;
+        s->P.vy[i] = ((int)(lcg(&st) % 2001) - 1000) * 1e-3;
+        s->P.vz[i] = dim == 3 ? ((int)(lcg(&st) % 2001) - 1000) * 1e-3 : 0;
+        s->P.x[i] += ((int)(lcg(&st) % 201) - 100) * 1e-5; /* break the lattice */
+    }
+    return s;
+}
+
+static void test_momentum_conserved(void **state)
+{
+    (void)state;
+    for (int dim = 2; dim <= 3; dim++) {
+        struct sph *s = blob(dim, 0, 0.1);
+        struct sph_stats a, b;
+        sph_stats(s, NULL, NULL, &a);
+        char err[512];
+        double scale = 0; /* sum of m |v|: the size of the momenta that cancel */
+        for (int i = 0; i < s->P.n; i++)
+            scale += s->prm.mass * sqrt(s->P.vx[i] * s->P.vx[i] + s->P.vy[i] * s->P.vy[i] +
+                                        s->P.vz[i] * s->P.vz[i]);
+        for (int k = 0; k < 100; k++)
+            assert_int_equal(sph_step(s, 2e-4, err, sizeof err), 0);
+        sph_stats(s, NULL, NULL, &b);
+        assert_int_equal(b.particles, a.particles);
+        for (int d = 0; d < 3; d++) {
+            /* round-off: 100 steps x ~30 pair terms of relative size 1e-16 */
+            double tol = 1e-12 * scale;
+            if (!(fabs(b.momentum[d] - a.momentum[d]) <= tol)) {
+                print_error("dim %d axis %d: momentum %.6g -> %.6g (tolerance %.3g)\n", dim, d,
+                            a.momentum[d], b.momentum[d], tol);
+                fail();
+            }
+        }
+        /* and the flow did change: forces acted */
+        assert_true(fabs(b.kinetic_energy - a.kinetic_energy) > 1e-6 * a.kinetic_energy);
+        sph_destroy(s);
+    }
+}
+
+static void test_brute_equals_grid_density(void **state)
+{
+    (void)state;
+    struct sph *g = blob(3, 1, 0), *b = blob(3, 1, 0);
+    b->brute = 1;
+    assert_int_equal(sph_update_density(g), 0);
+    assert_int_equal(sph_update_density(b), 0);
+    assert_int_equal(g->P.n, b->P.n);
+    for (int i = 0; i < g->P.n; i++) {
+        /* same particles in the same order; sums in a different order */
+        assert_true(g->P.id[i] == b->P.id[i]);
+        assert_double_equal(g->P.rho[i], b->P.rho[i], 1e-12 * g->P.rho[i]);
+        assert_int_equal(g->P.nnb[i], b->P.nnb[i]);
+    }
+    sph_destroy(g);
+    sph_destroy(b);
+}
+
+static void test_threads_bitwise(void **state)
+{
+    (void)state;
+    int saved = omp_get_max_threads();
+    struct sph *s[2];
+    char err[512];
+    for (int t = 0; t < 2; t++) {
+        omp_set_num_threads(t + 1);
+        s[t] = blob(3, 1, 0.05);
+        s[t]->prm.g[1] = -9.81;
+        for (int k = 0; k < 50; k++)
+            if (sph_step(s[t], 2e-4, err, sizeof err)) {
+                print_error("%s\n", err);
+                fail();
+            }
+    }
+    omp_set_num_threads(saved);
+    assert_int_equal(s[0]->P.n, s[1]->P.n);
+    size_t bytes = (size_t)s[0]->P.n * sizeof(double);
+    assert_memory_equal(s[0]->P.x, s[1]->P.x, bytes);
+    assert_memory_equal(s[0]->P.y, s[1]->P.y, bytes);
+    assert_memory_equal(s[0]->P.z, s[1]->P.z, bytes);
+    assert_memory_equal(s[0]->P.vx, s[1]->P.vx, bytes);
+    assert_memory_equal(s[0]->P.rho, s[1]->P.rho, bytes);
+    sph_destroy(s[0]);
+    sph_destroy(s[1]);
+}
+
+static void test_collider_responses(void **state)
+{
+    (void)state;
+    /* plane y = 0, normal +y: v_n' = -e v_n, tangential damped by friction */
+    struct scene_collider sp = {0};
+    sp.shape = SHAPE_PLANE;
+    sp.point[0] = sp.point[1] = sp.point[2] = 0;
+    sp.normal[1] = 1;
+    sp.restitution = 0.4;
+    sp.friction = 0.25;
+    struct collider c;
+    collider_from_scene(&c, &sp, 3);
+    double x[3] = {0.3, 0.001, 0.2}, v[3] = {1.0, -2.0, 0.5};
+    assert_int_equal(collider_resolve(&c, x, v, 0.005), 1);
+    assert_double_equal(v[1], 0.8, 1e-12);  /* -0.4 * -2 */
+    assert_double_equal(v[0], 0.75, 1e-12); /* (1 - 0.25) * 1 */
+    assert_double_equal(v[2], 0.375, 1e-12);
+    assert_double_equal(x[1], 0.005, 1e-12); /* back on the offset surface */
+    /* moving away: untouched */
+    double v2[3] = {0, 1, 0}, x2[3] = {0, 0.001, 0};
+    collider_resolve(&c, x2, v2, 0.005);
+    assert_double_equal(v2[1], 1, 0);
+    /* a particle inside a solid sphere is pushed out along the normal */
+    struct scene_collider ss = {0};
+    ss.shape = SHAPE_SPHERE;
+    ss.center[0] = 1;
+    ss.center[1] = 2;
+    ss.center[2] = 3;
+    ss.radius = 0.5;
+    collider_from_scene(&c, &ss, 3);
+    double y[3] = {1.1, 2.2, 2.9}, w[3] = {0, 0, 0};
+    double dir[3] = {0.1, 0.2, -0.1}, l = sqrt(0.06);
+    assert_int_equal(collider_resolve(&c, y, w, 0.01), 1);
+    double dist = sqrt((y[0] - 1) * (y[0] - 1) + (y[1] - 2) * (y[1] - 2) + (y[2] - 3) * (y[2] - 3));
+    assert_double_equal(dist, 0.51, 1e-6);
+    for (int d = 0; d < 3; d++)
+        assert_double_equal((y[d] - ss.center[d]) / dist, dir[d] / l, 1e-6);
+    /* box container: inside positive, outside negative */
+    struct scene_collider sb = {0};
+    sb.shape = SHAPE_BOX;
+    sb.inside = 1;
+    sb.max[0] = 2;
+    sb.max[1] = 1;
+    collider_from_scene(&c, &sb, 2);
+    double in[3] = {0.5, 0.5, 0}, out[3] = {2.5, 0.5, 0};
+    assert_double_equal(collider_phi(&c, in), 0.5, 1e-12);
+    assert_true(collider_phi(&c, out) < 0);
+}
+
+/* Run a scene file in memory, return the sim (caller destroys). */
+static struct sph *scene_sim(const char *text, struct scene *sc)
+{
+    char path[256];
+    write_temp(path, sizeof path, ".scene", text);
+    struct scene_error err;
+    int rc = scene_load(sc, path, NULL, 0, &err);
+    remove(path);
+    if (rc) {
+        print_error("%s\n", err.msg);
+        fail();
+    }
+    char e2[512];
+    struct sph *s = sph_create_from_scene(sc, e2, sizeof e2);
+    if (!s)
+        print_error("%s\n", e2);
+    assert_non_null(s);
+    return s;
+}
+
+static void test_hydrostatic_column(void **state)
+{
+    (void)state;
+    /* A 2D column 0.4 m high settles in a box (strong artificial viscosity,
+     * alpha = 1, to reach the equilibrium quickly: the test is about the
+     * equilibrium, not the approach) and a soft k = 100 m^2/s^2: the
+     * pressure noise k |drho| of a disordered particle set grows with k
+     * while the hydrostatic pressure does not, and the clamp of negative
+     * pressures turns that noise into a positive bias.  Then p(depth) is
+     * linear with slope rho0 g, and the bottom pressure is rho0 g H, both
+     * within 5% (the fluid is 4% denser at the bottom than at the top; 5%
+     * covers the noise of a coarse column of 20 x 20 particles). */
+    struct scene sc;
+    struct sph *s = scene_sim("[scene]\nname = hydro\nkind = sph\ndim = 2\nduration = 2\n"
+                              "gravity = 0 -9.81\n"
+                              "[fluid]\nparticle_spacing = 0.02\nkernel_radius = 0.06\n"
+                              "gas_stiffness = 100\nviscosity = 0.5\nartificial_viscosity = 1\n"
+                              "[block]\nmin = 0 0\nmax = 0.4 0.4\n"
+                              "[collider]\nshape = box\ninside = true\nmin = 0 0\nmax = 0.4 0.8\n",
+                              &sc);
+    int n0 = s->P.n;
+    char err[512];
+    assert_int_equal(sph_advance(s, 3.0, err, sizeof err), 0);
+    assert_int_equal(s->P.n, n0); /* nothing leaked */
+    for (int i = 0; i < s->P.n; i++) {
+        assert_true(s->P.x[i] > -1e-9 && s->P.x[i] < 0.4 + 1e-9);
+        assert_true(s->P.y[i] > -1e-9 && s->P.y[i] < 0.8);
+    }
+    assert_int_equal(sph_update_density(s), 0);
+    double area = 0.4, H = n0 * s->prm.mass / s->prm.rho0 / area; /* volume / width */
+    /* least squares p = a + b y over particles away from the side walls and
+     * the free surface */
+    double sy = 0, sp = 0, syy = 0, syp = 0;
+    int m = 0;
+    for (int i = 0; i < s->P.n; i++) {
+        double x = s->P.x[i], y = s->P.y[i];
+        if (x < 0.1 || x > 0.3 || y > H - 0.08)
+            continue;
+        sy += y, sp += s->P.p[i], syy += y * y, syp += y * s->P.p[i];
+        m++;
+    }
+    double b = (m * syp - sy * sp) / (m * syy - sy * sy), a = (sp - b * sy) / m;
+    double rg = s->prm.rho0 * 9.81;
+    print_message("    %d particles fitted: slope %.1f Pa/m (rho0 g = %.1f), p(0) = %.1f Pa "
+                  "(rho0 g H = %.1f, H = %.4f m)\n",
+                  m, -b, rg, a, rg * H, H);
+    assert_true(m > 50);
+    assert_double_equal(-b, rg, 0.05 * rg);
+    assert_double_equal(a, rg * H, 0.05 * rg * H);
+    sph_destroy(s);
+}
+
+static void test_sloshing_loses_nothing(void **state)
+{
+    (void)state;
+    struct scene sc;
+    struct sph *s = scene_sim("[scene]\nname = slosh\nkind = sph\ndim = 2\nduration = 1\n"
+                              "[fluid]\nparticle_spacing = 0.02\nkernel_radius = 0.06\n"
+                              "gas_stiffness = 2000\n"
+                              "[block]\nmin = 0 0\nmax = 0.5 0.3\nvelocity = 1.5 0\n"
+                              "[collider]\nshape = box\ninside = true\nmin = 0 0\nmax = 1 0.6\n"
+                              "restitution = 0.3\n",
+                              &sc);
+    int n0 = s->P.n;
+    char err[512];
+    assert_int_equal(sph_advance(s, 0.8, err, sizeof err), 0);
+    assert_int_equal(s->P.n, n0);
+    assert_int_equal(s->removed_domain, 0);
+    for (int i = 0; i < s->P.n; i++)
+        assert_true(s->P.x[i] >= 0 && s->P.x[i] <= 1 && s->P.y[i] >= 0);
+    sph_destroy(s);
+}
+
+static const char *tank_scene =
+    "[scene]\nname = tank\nkind = sph\ndim = 2\nduration = 1\n"
+    "[fluid]\nparticle_spacing = 0.01\nkernel_radius = 0.03\ngas_stiffness = 2000\n"
+    "[tank]\nopen_at = %s\n"
+    "[block]\nmin = 0 0\nmax = 0.3 0.4\n"
+    "[collider]\nshape = tank\nmin = 0 0\nmax = 0.3 0.6\norifice_diameter = 0.04\n"
+    "orifice_height = 0.05\norifice_wall = +x\n"
+    "[domain]\nmin = -0.1 -0.3\nmax = 1.5 0.7\n";
+
+static void test_tank_orifice(void **state)
+{
+    (void)state;
+    char text[2048];
+    char err[512];
+    struct scene sc;
+    /* Orifice closed the whole time: nothing leaves. */
+    snprintf(text, sizeof text, tank_scene, "10");
+    struct sph *s = scene_sim(text, &sc);
+    int n0 = s->P.n;
+    assert_int_equal(sph_advance(s, 0.3, err, sizeof err), 0);
+    for (int i = 0; i < s->P.n; i++)
+        if (!(s->P.x[i] < 0.3 + 1e-9)) {
+            print_error("particle %d at (%.6g, %.6g) outside the closed tank\n", s->P.id[i],
+                        s->P.x[i], s->P.y[i]);
+            fail();
+        }
+    assert_int_equal(s->P.n, n0);
+    sph_destroy(s);
+    /* Open: particles leave, and only through the orifice: every particle
+     * outside the cavity is beyond the +x wall, and was at the orifice's
+     * height when it crossed the wall. */
+    snprintf(text, sizeof text, tank_scene, "0");
+    s = scene_sim(text, &sc);
+    const struct collider *c = &s->col[0];
+    int out = 0;
+    for (int k = 0; k < 40; k++) {
+        assert_int_equal(sph_advance(s, 0.01 * (k + 1), err, sizeof err), 0);
+        for (int i = 0; i < s->P.n; i++) {
+            double x = s->P.x[i], y = s->P.y[i];
+            assert_true(x > -1e-9);       /* never through the -x wall */
+            assert_true(y > -c->wall - 1e-9 || x > 0.3 + c->wall); /* nor the floor */
+            if (x > 0.3 && x < 0.3 + c->wall) /* inside the wall: in the hole */
+                assert_true(fabs(y - c->orifice_y) < c->orifice_r + s->prm.radius + 1e-9);
+        }
+    }
+    for (int i = 0; i < s->P.n; i++)
+        out += s->P.x[i] > 0.3 + c->wall;
+    print_message("    %d of %d particles left through the orifice in 0.4 s\n", out, n0);
+    assert_true(out > 20);
+    sph_destroy(s);
+}
+
+static void test_instability_detected(void **state)
+{
+    (void)state;
+    struct scene sc;
+    struct sph *s = scene_sim("[scene]\nname = boom\nkind = sph\ndim = 2\nduration = 1\n"
+                              "[fluid]\nparticle_spacing = 0.01\nkernel_radius = 0.03\n"
+                              "gas_stiffness = 20000\ndt = 0.01\n"
+                              "[block]\nmin = 0 0\nmax = 0.3 0.3\n"
+                              "[collider]\nshape = box\ninside = true\nmin = 0 0\nmax = 1 1\n",
+                              &sc);
+    char err[512] = "";
+    int rc = sph_advance(s, 1.0, err, sizeof err);
+    print_message("    %s\n", err);
+    assert_int_equal(rc, -1);
+    assert_non_null(strstr(err, "unstable at t = "));
+    assert_non_null(strstr(err, "step "));
+    assert_non_null(strstr(err, "particle "));
+    assert_non_null(strstr(err, "fixed dt = 0.01 s exceeds the CFL limit"));
+    sph_destroy(s);
+}
+
+static void expect_scene_error(const char *text, const char *frag)
+{
+    char path[256];
+    write_temp(path, sizeof path, ".scene", text);
+    struct scene sc;
+    struct scene_error err;
+    int rc = scene_load(&sc, path, NULL, 0, &err);
+    remove(path);
+    if (rc == 0 || !strstr(err.msg, frag)) {
+        print_error("expected \"%s\", got \"%s\"\n", frag, rc ? err.msg : "(no error)");
+        fail();
+    }
+}
+
+static void test_scene_errors(void **state)
+{
+    (void)state;
+    const char *head = "[scene]\nname = e\nkind = sph\ndim = 2\nduration = 1\n"
+                       "[fluid]\nparticle_spacing = 0.01\n"
+                       "[block]\nmin = 0 0\nmax = 0.3 0.3\n";
+    char t[2048];
+    snprintf(t, sizeof t, "%s[collider]\nshape = cube\n", head);
+    expect_scene_error(t, ":12: collider.shape: expected one of plane | sphere | box | cylinder "
+                          "| tank, got \"cube\"");
+    snprintf(t, sizeof t, "%s[collider]\nshape = sphere\ncenter = 0 0\n", head);
+    expect_scene_error(t, ":11: collider.radius: missing (required for shape = sphere)");
+    snprintf(t, sizeof t, "%s[domain]\nmin = 0 0\nmax = 0.2 1\n", head);
+    expect_scene_error(t, ":8: block: expected inside the domain");
+    snprintf(t, sizeof t, "%s[collider]\nshape = box\nmin = 0 0 0\nmax = 1 1\n", head);
+    expect_scene_error(t, ":13: collider.min: expected 2 numbers (dim = 2)");
+    snprintf(t, sizeof t, "[scene]\nname = e\nkind = sph\nduration = 1\n[block]\nmin = 0 0 0\n"
+                          "max = 1 1 1\n");
+    expect_scene_error(t, "[fluid]: missing section");
+    snprintf(t, sizeof t, "%s[block]\nmin = 0 0\nmax = 0.3 -0.3\n", head);
+    expect_scene_error(t, ":11: block.max: expected each component above block.min");
+    snprintf(t, sizeof t, "%s[fluid]\nviscosity = 1\n", head);
+    expect_scene_error(t, "[fluid]: section given twice");
+    snprintf(t, sizeof t, "%s[tank]\nside = 1\n", head);
+    expect_scene_error(t, "tank.side: not used by kind = sph");
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_kernels),
+        cmocka_unit_test(test_lattice_mass),
+        cmocka_unit_test(test_grid_equals_brute),
+        cmocka_unit_test(test_momentum_conserved),
+        cmocka_unit_test(test_brute_equals_grid_density),
+        cmocka_unit_test(test_threads_bitwise),
+        cmocka_unit_test(test_collider_responses),
+        cmocka_unit_test(test_hydrostatic_column),
+        cmocka_unit_test(test_sloshing_loses_nothing),
+        cmocka_unit_test(test_tank_orifice),
+        cmocka_unit_test(test_instability_detected),
+        cmocka_unit_test(test_scene_errors),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
