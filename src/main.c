@@ -29,7 +29,7 @@ static void usage(FILE *fp)
             "                  [-o DIR] [--jobs N] [--set ...] [--no-video] [--quiet]\n"
             "  fluid bench [--dim 2|3] [--particles N] [--steps K] [--threads N]\n"
             "              [--neighbours grid|brute] [--json]\n"
-            "  fluid keys                        every scene key, with units and defaults\n"
+            "  fluid keys [--markdown]           every scene key, with units and defaults\n"
             "  fluid --help | --version\n"
             "\n"
             "Outputs of run go to out/<scene name>/ (or DIR): summary.json, timeseries.csv,\n"
@@ -147,7 +147,7 @@ int main(int argc, char **argv)
         return 0;
     }
     if (!strcmp(cmd, "keys")) {
-        scene_print_keys(stdout);
+        scene_print_keys(stdout, argc > 2 && !strcmp(argv[2], "--markdown"));
         return 0;
     }
     if (!strcmp(cmd, "bench"))

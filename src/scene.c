@@ -1290,19 +1290,29 @@ void scene_print(const struct scene *sc, FILE *fp)
     g_digits = 17;
 }
 
-void scene_print_keys(FILE *fp)
+void scene_print_keys(FILE *fp, int markdown)
 {
     char exp[256];
     const char *last = "";
     for (size_t j = 0; j < NKEYS; j++) {
         const struct key_def *k = &keys[j];
         if (strcmp(k->section, last)) {
-            fprintf(fp, "\n[%s]\n", k->section);
+            if (markdown)
+                fprintf(fp, "\n**[%s]**\n\n| key | unit | default | kinds | meaning |\n"
+                            "| --- | --- | --- | --- | --- |\n",
+                        k->section);
+            else
+                fprintf(fp, "\n[%s]\n", k->section);
             last = k->section;
         }
         describe_expected(k, 3, exp, sizeof exp);
-        fprintf(fp, "  %-24s %-8s %-14s %s (%s%s)\n", k->key, k->unit[0] ? k->unit : "-",
-                k->def ? k->def : "required", k->help,
-                k->kinds == K_ALL ? "" : (k->kinds == K_TOWER ? "tower; " : "sph; "), exp);
+        const char *kinds = k->kinds == K_ALL ? "all" : (k->kinds == K_TOWER ? "tower" : "sph");
+        if (markdown)
+            fprintf(fp, "| `%s` | %s | %s | %s | %s |\n", k->key, k->unit[0] ? k->unit : "-",
+                    k->def ? (strcmp(k->def, "unset") ? k->def : "-") : "**required**", kinds,
+                    k->help);
+        else
+            fprintf(fp, "  %-24s %-8s %-14s %s (%s; %s)\n", k->key, k->unit[0] ? k->unit : "-",
+                    k->def ? k->def : "required", k->help, kinds, exp);
     }
 }

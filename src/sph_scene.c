@@ -154,6 +154,8 @@ static void sph_scene_sample(void *self, double *row)
     row[C_REMOVED] = (double)(ss->s->removed_domain + ss->s->removed_sink);
     sph_tank_sample(&ss->tank, ss->s, st.level, &row[C_TANK_VOLUME], &row[C_H_TOR],
                     &row[C_Q_TOR], &row[C_JET_X]);
+    if (!sc->probe.present && ss->tank.present)
+        row[C_LEVEL] = ss->tank.level; /* the tank's cavity is the probe */
     row[C_Q] = NAN; /* filled by finalize (centred difference) */
     if (ss->s->t > 0)
         ss->derr_max_run = fmax(ss->derr_max_run, st.density_error_max);

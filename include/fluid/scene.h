@@ -161,8 +161,9 @@ void scene_write_resolved(const struct scene *sc, FILE *fp);
 /* Print the resolved parameters with units, for `fluid check`. */
 void scene_print(const struct scene *sc, FILE *fp);
 
-/* Print the key reference (section, key, type, unit, default, meaning). */
-void scene_print_keys(FILE *fp);
+/* Print the key reference (section, key, type, unit, default, meaning), as
+ * text or as Markdown tables (for the README). */
+void scene_print_keys(FILE *fp, int markdown);
 
 const char *scene_kind_name(int kind);
 
