@@ -7,6 +7,7 @@
 #
 #   make                 build build/fluid
 #   make run [SCENE=scenes/x.scene] [ARGS="--set tank.side=2"]
+#   make study [STUDY=viscosity]   a parameter study of scenes/studies/
 #   make test            unit tests, then again under ASan+UBSan
 #   make bench           performance figures
 #   make hdr-check       each public header compiles on its own
@@ -47,7 +48,7 @@ HDRS     := $(wildcard include/fluid/*.h)
 DEPS_STAMP := .deps-ok
 
 .SECONDARY:
-.PHONY: all deps run test test-plain test-san bench hdr-check format clean
+.PHONY: all deps run study test test-plain test-san bench hdr-check format clean
 all: $(BUILD)/fluid
 
 # The stamp records a successful check; it is refreshed when the script changes.
@@ -76,6 +77,10 @@ $(BUILD)/tests/test_%: $(BUILD)/tests/test_%.o $(BUILD)/libfluid.a
 
 run: $(BUILD)/fluid
 	$(BUILD)/fluid run $(SCENE) $(ARGS)
+
+STUDY ?= orifice
+study: $(BUILD)/fluid
+	$(BUILD)/fluid study scenes/studies/$(STUDY).study $(ARGS)
 
 # Tests run from the repository root so they can find scenes/ and tests/data/.
 test: deps

@@ -27,6 +27,7 @@ static void usage(FILE *fp)
             "  fluid check SCENE [--set ...]     validate; print the resolved parameters\n"
             "  fluid sweep SCENE --vary SECTION.KEY=V1,V2,...|START:STOP:COUNT[:log]...\n"
             "                  [-o DIR] [--jobs N] [--set ...] [--no-video] [--quiet]\n"
+            "  fluid study STUDY [--jobs N] [--no-video]   a shipped study (scenes/studies/)\n"
             "  fluid bench [--dim 2|3] [--particles N] [--steps K] [--threads N]\n"
             "              [--neighbours grid|brute] [--json]\n"
             "  fluid keys [--markdown]           every scene key, with units and defaults\n"
@@ -153,13 +154,17 @@ int main(int argc, char **argv)
     if (!strcmp(cmd, "bench"))
         return bench_main(argc - 1, argv + 1);
     int is_run = !strcmp(cmd, "run"), is_check = !strcmp(cmd, "check");
-    int is_sweep = !strcmp(cmd, "sweep");
+    int is_sweep = !strcmp(cmd, "sweep"), is_study = !strcmp(cmd, "study");
+    if (is_study)
+        is_sweep = 1;
     if (!is_run && !is_check && !is_sweep)
         return bad_usage("unknown command", cmd);
     struct cli c;
     int rc = parse_common(argc, argv, &c, is_run || is_sweep, is_sweep);
     if (rc)
         return rc;
+    if (is_study)
+        return sweep_study_main(c.scene, &c.run, c.jobs);
     if (is_sweep)
         return sweep_main(c.scene, c.sets, c.nsets, c.vary, c.nvary, &c.run, c.jobs);
     struct scene *sc = fluid_alloc(1, sizeof *sc, "scene");
