@@ -90,7 +90,7 @@ test: deps
 test-plain: $(TESTS) $(BUILD)/fluid
 	@failed=0; for t in $(TESTS); do \
 	    echo "== $$t"; \
-	    FLUID_BIN=$(BUILD)/fluid ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0 $$t || failed=1; \
+	    OMP_WAIT_POLICY=PASSIVE FLUID_BIN=$(BUILD)/fluid ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0 $$t || failed=1; \
 	done; \
 	if [ $$failed -ne 0 ]; then echo "SOME TESTS FAILED ($(BUILD))"; exit 1; fi; \
 	echo "all tests passed ($(BUILD))"

@@ -3,7 +3,7 @@
  *
  * The case: a dam-break block of N particles at rest spacing (s = 1 cm,
  * h = 2 s) at the left of a box container twice as long, under gravity, gas
- * EOS k = 2000 m^2/s^2, fixed dt = 0.4 h / c.  Two warm-up steps are not
+ * EOS k = 2000 m^2/s^2, artificial viscosity 0.1 (the scenes' default), fixed dt = 0.25 h / c.  Two warm-up steps are not
  * timed.  Reported: particle-steps per second (N x steps / the time of the
  * timed steps), mean neighbours per particle, ms per step of each phase,
  * heap bytes per particle.
@@ -79,7 +79,8 @@ int bench_main(int argc, char **argv)
     p.mu = 0.05;
     p.g[1] = -9.81;
     p.cfl = 0.4;
-    p.dt_fixed = 0.4 * p.h / p.c;
+    p.dt_fixed = 0.25 * p.h / p.c;
+    p.alpha = 0.1; /* the scenes' default: Mueller 2003 plus Monaghan alpha */
     p.max_speed = NAN;
     p.radius = 0.5 * p.spacing;
     p.mass = sph_lattice_mass(dim, p.spacing, p.h, p.rho0, NULL);

@@ -680,7 +680,8 @@ static inline __attribute__((always_inline)) double force_one(struct sph *s, int
                 double vr = -(dvx * dx + dvy * dy + dvz * dz); /* v_ij . r_ij */
                 if (vr < 0) {
                     double muij = hs * vr / (r2 + eta2);
-                    coef -= m * (-alpha * c * muij / (0.5 * (rhoi + rhoj)));
+                    /* 1/rho_bar as the mean of the inverses: symmetric, no division */
+                    coef += m * alpha * c * muij * 0.5 * (irhoi + irhoj);
                 }
             }
             fx += coef * gw * dx;

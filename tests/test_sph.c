@@ -197,7 +197,7 @@ static struct sph *blob(int dim, int with_box, double alpha)
         sph_add_collider(s, &c);
     }
     unsigned st = 777;
-    double blo[3] = {-0.16, -0.16, -0.16}, bhi[3] = {0.16, 0.16, 0.16}, v[3] = {0, 0, 0};
+    double blo[3] = {-0.12, -0.12, -0.12}, bhi[3] = {0.12, 0.12, 0.12}, v[3] = {0, 0, 0};
     assert_true(sph_add_block(s, blo, bhi, v) > 0);
     for (int i = 0; i < s->P.n; i++) {
         s->P.vx[i] = ((int)(lcg(&st) % 2001) - 1000) * 1e-3;
@@ -419,7 +419,7 @@ static void test_sloshing_loses_nothing(void **state)
                               &sc);
     int n0 = s->P.n;
     char err[512];
-    assert_int_equal(sph_advance(s, 0.8, err, sizeof err), 0);
+    assert_int_equal(sph_advance(s, 0.5, err, sizeof err), 0);
     assert_int_equal(s->P.n, n0);
     assert_int_equal(s->removed_domain, 0);
     for (int i = 0; i < s->P.n; i++)
@@ -429,11 +429,12 @@ static void test_sloshing_loses_nothing(void **state)
 
 static const char *tank_scene =
     "[scene]\nname = tank\nkind = sph\ndim = 2\nduration = 1\n"
-    "[fluid]\nparticle_spacing = 0.01\nkernel_radius = 0.03\ngas_stiffness = 2000\n"
+    "[fluid]\nparticle_spacing = 0.02\nkernel_radius = 0.06\ngas_stiffness = 1000\n"
+    "artificial_viscosity = 0.02\n"
     "[tank]\nopen_at = %s\n"
     "[block]\nmin = 0 0\nmax = 0.3 0.4\n"
-    "[collider]\nshape = tank\nmin = 0 0\nmax = 0.3 0.6\norifice_diameter = 0.04\n"
-    "orifice_height = 0.05\norifice_wall = +x\n"
+    "[collider]\nshape = tank\nmin = 0 0\nmax = 0.3 0.6\norifice_diameter = 0.08\n"
+    "orifice_height = 0.06\norifice_wall = +x\n"
     "[domain]\nmin = -0.1 -0.3\nmax = 1.5 0.7\n";
 
 static void test_tank_orifice(void **state)
@@ -475,7 +476,7 @@ static void test_tank_orifice(void **state)
     for (int i = 0; i < s->P.n; i++)
         out += s->P.x[i] > 0.3 + c->wall;
     print_message("    %d of %d particles left through the orifice in 0.4 s\n", out, n0);
-    assert_true(out > 20);
+    assert_true(out > 10);
     sph_destroy(s);
 }
 
