@@ -656,36 +656,34 @@ int sweep_main(const char *scene, const char *const *sets, int nsets, const char
         load_results(&v[i]);
     const char *const *heads = sc->scene.kind == SCENE_TOWER ? tower_heads : sph_heads;
     int rc = write_tables(v, n, vs_, nvary, heads, outdir);
-    /* overlaid curves */
+    /* overlaid curves: column, y label, what it is, file */
+    static const char *const tower_plots[][4] = {
+        {"h", "h (m)", "level h(t)", "level"},
+        {"q", "Q (m^3/s)", "flow Q(t)", "flow"},
+        {"v", "v (m/s)", "jet speed v(t)", "speed"}};
+    static const char *const sph_plots[][4] = {
+        {"front_x", "front x (m)", "front position", "front"},
+        {"density_error_max", "|rho - rho0| / rho0", "max density error", "density_error"},
+        {"kinetic_energy", "E (J)", "kinetic energy", "kinetic_energy"},
+        {"level", "level (m)", "level", "level"},
+        {"q", "q", "measured flow", "flow"}};
+    int tower = sc->scene.kind == SCENE_TOWER;
+    int np = tower ? 3 : 5;
     char path[1200], title[300];
-    if (sc->scene.kind == SCENE_TOWER) {
-        snprintf(path, sizeof path, "%s/level.png", plotdir);
-        snprintf(title, sizeof title, "%s: level h(t) for each variant", sc->scene.name);
-        rc |= overlay_plot(v, n, "h", "h (m)", title, path);
-        snprintf(path, sizeof path, "%s/flow.png", plotdir);
-        snprintf(title, sizeof title, "%s: flow Q(t) for each variant", sc->scene.name);
-        rc |= overlay_plot(v, n, "q", "Q (m^3/s)", title, path);
-        snprintf(path, sizeof path, "%s/speed.png", plotdir);
-        snprintf(title, sizeof title, "%s: jet speed v(t) for each variant", sc->scene.name);
-        rc |= overlay_plot(v, n, "v", "v (m/s)", title, path);
-    } else {
-        snprintf(path, sizeof path, "%s/front.png", plotdir);
-        snprintf(title, sizeof title, "%s: front position for each variant", sc->scene.name);
-        rc |= overlay_plot(v, n, "front_x", "front x (m)", title, path);
-        snprintf(path, sizeof path, "%s/density_error.png", plotdir);
-        snprintf(title, sizeof title, "%s: max density error for each variant", sc->scene.name);
-        rc |= overlay_plot(v, n, "density_error_max", "|rho - rho0| / rho0", title, path);
-        snprintf(path, sizeof path, "%s/kinetic_energy.png", plotdir);
-        snprintf(title, sizeof title, "%s: kinetic energy for each variant", sc->scene.name);
-        rc |= overlay_plot(v, n, "kinetic_energy", "E (J)", title, path);
-        if (sc->ncolliders && v[0].cols && column(&v[0], "q") >= 0) {
-            snprintf(path, sizeof path, "%s/level.png", plotdir);
-            snprintf(title, sizeof title, "%s: level for each variant", sc->scene.name);
-            rc |= overlay_plot(v, n, "level", "level (m)", title, path);
-            snprintf(path, sizeof path, "%s/flow.png", plotdir);
-            snprintf(title, sizeof title, "%s: measured flow for each variant", sc->scene.name);
-            rc |= overlay_plot(v, n, "q", "q", title, path);
-        }
+    for (int k = 0; k < np; k++) {
+        const char *const *pl = tower ? tower_plots[k] : sph_plots[k];
+        int any = 0; /* tank columns exist only for tanks: plot what has data */
+        for (int i = 0; i < n; i++)
+            if (column(&v[i], pl[0]) >= 0 && v[i].rows > 1) {
+                int c = column(&v[i], pl[0]);
+                for (int r = 0; r < v[i].rows && !any; r++)
+                    any = isfinite(v[i].data[(size_t)r * v[i].cols + c]);
+            }
+        if (!any)
+            continue;
+        snprintf(path, sizeof path, "%s/%s.png", plotdir, pl[3]);
+        snprintf(title, sizeof title, "%s: %s for each variant", sc->scene.name, pl[2]);
+        rc |= overlay_plot(v, n, pl[0], pl[1], title, path);
     }
     /* the side-by-side film */
     if (o->video) {
