@@ -473,7 +473,7 @@ static inline __attribute__((always_inline)) void density_one(struct sph *s, int
  * so the two give bitwise the same result. */
 struct cand_buf {
     double *x, *y, *z, *r2;
-    int *j;
+    int *j, *sel;
     int cap;
 };
 
@@ -494,7 +494,9 @@ static int cand_reserve(struct cand_buf *b, int need)
     if (r2) b->r2 = r2;
     int *j = realloc(b->j, (size_t)cap * sizeof *j);
     if (j) b->j = j;
-    if (!x || !y || !z || !r2 || !j)
+    int *sel = realloc(b->sel, (size_t)cap * sizeof *sel);
+    if (sel) b->sel = sel;
+    if (!x || !y || !z || !r2 || !j || !sel)
         return -1;
     b->cap = cap;
     return 0;
@@ -538,23 +540,49 @@ static inline __attribute__((always_inline)) int density_cell(struct sph *s, int
             double dx = xi - bx[k], dy = yi - by[k], dz = dim == 3 ? zi - bz[k] : 0.0;
             r2b[k] = dx * dx + dy * dy + dz * dz;
         }
+        /* Branch-free selection of the candidates inside the support (about
+         * one in eight: a branch there mispredicts often), then the sums
+         * over the selected ones, in the same order. */
+        int *sel = b->sel, ns = 0;
         for (int k = 0; k < m; k++) {
-            double r2 = r2b[k];
-            if (r2 < h2) {
-                double d = h2 - r2;
-                sum += d * d * d;
-                int j = b->j[k];
-                if (j != i) {
-                    if (nb < cap)
-                        list[nb] = j;
-                    nb++;
-                }
+            sel[ns] = k;
+            ns += r2b[k] < h2;
+        }
+        for (int q = 0; q < ns; q++) {
+            int k = sel[q];
+            double d = h2 - r2b[k];
+            sum += d * d * d;
+            int j = b->j[k];
+            if (j != i) {
+                if (nb < cap)
+                    list[nb] = j;
+                nb++;
             }
         }
         P->rho[i] = f * sum + wall_density(s, xi, yi, zi);
         P->nnb[i] = nb;
     }
     return 0;
+}
+
+/* One cell, compiled twice: for AVX2 (the distance loop runs 4 doubles
+ * wide) and for the baseline x86-64; the loader picks the one the CPU has
+ * (GCC function multiversioning).  Same arithmetic, same order: the results
+ * are bitwise the same either way. */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define SPH_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define SPH_CLONES
+#endif
+
+SPH_CLONES static int density_cell3(struct sph *s, int c, struct cand_buf *b)
+{
+    return density_cell(s, c, b, 3);
+}
+
+SPH_CLONES static int density_cell2(struct sph *s, int c, struct cand_buf *b)
+{
+    return density_cell(s, c, b, 2);
 }
 
 static void density_pass(struct sph *s)
@@ -576,10 +604,10 @@ static void density_pass(struct sph *s)
     int failed = 0;
 #pragma omp parallel reduction(| : failed)
     {
-        struct cand_buf b = {NULL, NULL, NULL, NULL, NULL, 0};
+        struct cand_buf b = {NULL, NULL, NULL, NULL, NULL, NULL, 0};
 #pragma omp for schedule(dynamic, 64)
         for (int c = 0; c < ncells; c++) {
-            int rc = dim == 3 ? density_cell(s, c, &b, 3) : density_cell(s, c, &b, 2);
+            int rc = dim == 3 ? density_cell3(s, c, &b) : density_cell2(s, c, &b);
             if (rc) {
                 /* out of memory for the buffer: this cell particle by particle */
                 failed = 1;
@@ -591,7 +619,7 @@ static void density_pass(struct sph *s)
                 }
             }
         }
-        free(b.x), free(b.y), free(b.z), free(b.r2), free(b.j);
+        free(b.x), free(b.y), free(b.z), free(b.r2), free(b.j), free(b.sel);
     }
     (void)failed;
 }
@@ -677,12 +705,13 @@ static inline __attribute__((always_inline)) double force_one(struct sph *s, int
             double coef = -m * (pi + pr[j]) * irhoi * irhoj;
             double dvx = vx[j] - vxi, dvy = vy[j] - vyi, dvz = dim == 3 ? vz[j] - vzi : 0.0;
             if (alpha > 0) {
+                /* only approaching pairs (v_ij . r_ij < 0); written without a
+                 * branch, which would mispredict half the time */
                 double vr = -(dvx * dx + dvy * dy + dvz * dz); /* v_ij . r_ij */
-                if (vr < 0) {
-                    double muij = hs * vr / (r2 + eta2);
-                    /* 1/rho_bar as the mean of the inverses: symmetric, no division */
-                    coef += m * alpha * c * muij * 0.5 * (irhoi + irhoj);
-                }
+                vr = vr < 0 ? vr : 0.0;
+                double muij = hs * vr / (r2 + eta2);
+                /* 1/rho_bar as the mean of the inverses: symmetric, no division */
+                coef += m * alpha * c * muij * 0.5 * (irhoi + irhoj);
             }
             fx += coef * gw * dx;
             fy += coef * gw * dy;
@@ -716,6 +745,16 @@ static inline __attribute__((always_inline)) double force_one(struct sph *s, int
     return ax * ax + ay * ay + az * az;
 }
 
+SPH_CLONES static double force_one3(struct sph *s, int i)
+{
+    return force_one(s, i, 3);
+}
+
+SPH_CLONES static double force_one2(struct sph *s, int i)
+{
+    return force_one(s, i, 2);
+}
+
 static void force_pass(struct sph *s)
 {
     const int n = s->P.n;
@@ -723,13 +762,13 @@ static void force_pass(struct sph *s)
     if (s->prm.dim == 3) {
 #pragma omp parallel for schedule(static) reduction(max : amax)
         for (int i = 0; i < n; i++) {
-            double a2 = force_one(s, i, 3);
+            double a2 = force_one3(s, i);
             amax = a2 > amax ? a2 : amax;
         }
     } else {
 #pragma omp parallel for schedule(static) reduction(max : amax)
         for (int i = 0; i < n; i++) {
-            double a2 = force_one(s, i, 2);
+            double a2 = force_one2(s, i);
             amax = a2 > amax ? a2 : amax;
         }
     }
