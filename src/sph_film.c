@@ -334,7 +334,14 @@ static int draw_prediction(struct render *r, const struct sph *s, const struct s
     double h = hl - t->orifice_y;
     double v = sqrt(2 * t->g * fmax(h, 0));
     if (v > 1e-6) {
+        /* down to the ground: the highest upward-facing plane below the
+         * orifice, else the bottom of the domain */
         double ymin = s->dom_lo[1];
+        for (int c = 0; c < s->ncol; c++) {
+            const struct collider *cc = &s->col[c];
+            if (cc->shape == SHAPE_PLANE && cc->n[1] > 0.99 && cc->d < t->orifice_y)
+                ymin = fmax(ymin, cc->d / cc->n[1]);
+        }
         double T = sqrt(2 * fmax(t->orifice_y - ymin, 0) / t->g);
         int b = t->axis == 0 ? 2 : 0;
         double mid = dim == 3 ? 0.5 * (t->lo[b] + t->hi[b]) : 0;
