@@ -484,20 +484,20 @@ static int cand_reserve(struct cand_buf *b, int need)
     int cap = b->cap ? b->cap : 256;
     while (cap < need)
         cap *= 2;
-    double *x = realloc(b->x, (size_t)cap * sizeof *x);
-    if (x) b->x = x;
-    double *y = realloc(b->y, (size_t)cap * sizeof *y);
-    if (y) b->y = y;
-    double *z = realloc(b->z, (size_t)cap * sizeof *z);
-    if (z) b->z = z;
-    double *r2 = realloc(b->r2, (size_t)cap * sizeof *r2);
-    if (r2) b->r2 = r2;
-    int *j = realloc(b->j, (size_t)cap * sizeof *j);
-    if (j) b->j = j;
-    int *sel = realloc(b->sel, (size_t)cap * sizeof *sel);
-    if (sel) b->sel = sel;
-    if (!x || !y || !z || !r2 || !j || !sel)
-        return -1;
+    double **d[] = {&b->x, &b->y, &b->z, &b->r2};
+    for (size_t k = 0; k < sizeof d / sizeof d[0]; k++) {
+        double *p = realloc(*d[k], (size_t)cap * sizeof *p);
+        if (!p)
+            return -1;
+        *d[k] = p;
+    }
+    int **ip[] = {&b->j, &b->sel};
+    for (size_t k = 0; k < sizeof ip / sizeof ip[0]; k++) {
+        int *p = realloc(*ip[k], (size_t)cap * sizeof *p);
+        if (!p)
+            return -1;
+        *ip[k] = p;
+    }
     b->cap = cap;
     return 0;
 }

@@ -46,6 +46,15 @@ static int write_pvd(const struct vtk_series *v)
     return util_file_commit(&f);
 }
 
+/* One named scalar array of n doubles. */
+static void scalar_array(FILE *fp, const char *name, const double *a, int n)
+{
+    fprintf(fp, "        <DataArray type=\"Float64\" Name=\"%s\" format=\"ascii\">\n", name);
+    for (int i = 0; i < n; i++)
+        fprintf(fp, "%.9g\n", a[i]);
+    fprintf(fp, "        </DataArray>\n");
+}
+
 int vtk_series_write(struct vtk_series *v, const struct sph *s)
 {
     const struct sph_particles *P = &s->P;
@@ -84,16 +93,10 @@ int vtk_series_write(struct vtk_series *v, const struct sph *s)
                 "format=\"ascii\">\n");
     for (int i = 0; i < n; i++)
         fprintf(fp, "%.9g %.9g %.9g\n", P->vx[i], P->vy[i], P->vz[i]);
-    fprintf(fp, "        </DataArray>\n"
-                "        <DataArray type=\"Float64\" Name=\"density\" format=\"ascii\">\n");
-    for (int i = 0; i < n; i++)
-        fprintf(fp, "%.9g\n", P->rho[i]);
-    fprintf(fp, "        </DataArray>\n"
-                "        <DataArray type=\"Float64\" Name=\"pressure\" format=\"ascii\">\n");
-    for (int i = 0; i < n; i++)
-        fprintf(fp, "%.9g\n", P->p[i]);
-    fprintf(fp, "        </DataArray>\n"
-                "        <DataArray type=\"Int32\" Name=\"id\" format=\"ascii\">\n");
+    fprintf(fp, "        </DataArray>\n");
+    scalar_array(fp, "density", P->rho, n);
+    scalar_array(fp, "pressure", P->p, n);
+    fprintf(fp, "        <DataArray type=\"Int32\" Name=\"id\" format=\"ascii\">\n");
     for (int i = 0; i < n; i++)
         fprintf(fp, "%d\n", P->id[i]);
     fprintf(fp, "        </DataArray>\n      </PointData>\n    </Piece>\n"
