@@ -53,6 +53,7 @@ struct sph_scene {
     double mean_nb_sum;
     int nsamples_taken;
     struct sph_tank tank; /* the orifice comparison (tank.present) */
+    double t_front_far;   /* s, first time the front is within 2% of its furthest */
     struct sph_film *film;
     struct vtk_series *vtk;
     char vtk_dir[600];
@@ -183,6 +184,20 @@ static int sph_scene_draw(void *self, struct render *r, struct frame_hud *hud)
 static void sph_scene_finalize(void *self, struct record_series *ts)
 {
     struct sph_scene *ss = self;
+    /* When the front arrives: the first sample within 2% (of the distance
+     * travelled) of the furthest front position; for a dam break, when the
+     * surge reaches the far wall. */
+    ss->t_front_far = NAN;
+    if (ts->rows > 1) {
+        double x0 = record_series_get(ts, 0, C_FRONT), xmax = -HUGE_VAL;
+        for (int r = 0; r < ts->rows; r++)
+            xmax = fmax(xmax, record_series_get(ts, r, C_FRONT));
+        for (int r = 0; r < ts->rows; r++)
+            if (record_series_get(ts, r, C_FRONT) >= xmax - 0.02 * (xmax - x0)) {
+                ss->t_front_far = record_series_get(ts, r, C_T);
+                break;
+            }
+    }
     sph_tank_finalize(&ss->tank, ts, C_T, C_TANK_VOLUME, C_Q, C_LEVEL, ss->sc->scene.fps);
 }
 
@@ -206,6 +221,7 @@ static void sph_scene_summary(void *self, cJSON *root)
     record_json_add(root, "mean_neighbours",
                     ss->nsamples_taken ? ss->mean_nb_sum / ss->nsamples_taken : NAN);
     record_json_add(root, "density_error_max", ss->derr_max_run);
+    record_json_add(root, "t_front_far", ss->t_front_far);
     record_json_add(root, "removed", (double)(s->removed_domain + s->removed_sink));
     record_json_add(root, "removed_domain", (double)s->removed_domain);
     record_json_add(root, "removed_sink", (double)s->removed_sink);

@@ -306,19 +306,6 @@ static double headline(const struct variant *v, const char *name)
     const cJSON *it = cJSON_GetObjectItemCaseSensitive(v->summary, name);
     if (cJSON_IsNumber(it))
         return it->valuedouble;
-    if (!strcmp(name, "t_front_far")) {
-        /* the first time the front is within 2% of its furthest position:
-         * when a dam-break surge reaches the far wall */
-        int ct = column(v, "t"), cf = column(v, "front_x");
-        if (ct < 0 || cf < 0 || v->rows < 2)
-            return NAN;
-        double x0 = v->data[cf], xmax = -HUGE_VAL;
-        for (int r = 0; r < v->rows; r++)
-            xmax = fmax(xmax, v->data[(size_t)r * v->cols + cf]);
-        for (int r = 0; r < v->rows; r++)
-            if (v->data[(size_t)r * v->cols + cf] >= xmax - 0.02 * (xmax - x0))
-                return v->data[(size_t)r * v->cols + ct];
-    }
     return NAN;
 }
 
@@ -340,14 +327,13 @@ static int write_tables(struct variant *vs, int n, const struct sweep_vary *vary
         fprintf(csv.fp, "%s,", vary[k].key);
         fprintf(md.fp, "`%s` | ", vary[k].key);
     }
-    fprintf(csv.fp, "status");
-    fprintf(md.fp, "status |");
     int nh = 0;
     for (; heads[nh]; nh++) {
-        fprintf(csv.fp, ",%s", heads[nh]);
+        fprintf(csv.fp, "%s%s", nh ? "," : "", heads[nh]);
         fprintf(md.fp, " %s |", heads[nh]);
     }
-    fprintf(csv.fp, "\n");
+    fprintf(csv.fp, ",status\n");
+    fprintf(md.fp, " status |");
     fprintf(md.fp, "\n|");
     for (int k = 0; k < nv + 1 + nh; k++)
         fprintf(md.fp, " --- |");
@@ -360,20 +346,18 @@ static int write_tables(struct variant *vs, int n, const struct sweep_vary *vary
             fprintf(csv.fp, "%s,", vary[k].values[choice[k]]);
             fprintf(md.fp, "%s | ", vary[k].values[choice[k]]);
         }
-        const char *st = vs[i].status == 0 ? "ok" : "failed";
-        fprintf(csv.fp, "%s", st);
-        fprintf(md.fp, "%s |", vs[i].status == 0 ? "ok" : "**failed**");
         for (int h = 0; h < nh; h++) {
             double x = headline(&vs[i], heads[h]);
             if (isfinite(x)) {
-                fprintf(csv.fp, ",%.17g", x);
+                fprintf(csv.fp, "%s%.17g", h ? "," : "", x);
                 fprintf(md.fp, " %.4g |", x);
             } else {
-                fprintf(csv.fp, ",");
+                fprintf(csv.fp, "%s", h ? "," : "");
                 fprintf(md.fp, " - |");
             }
         }
-        fprintf(csv.fp, "\n");
+        fprintf(csv.fp, ",%s\n", vs[i].status == 0 ? "ok" : "failed");
+        fprintf(md.fp, " %s |", vs[i].status == 0 ? "ok" : "**failed**");
         fprintf(md.fp, "\n");
     }
     for (int i = 0; i < n; i++)

@@ -88,22 +88,25 @@ static void test_sweep_with_a_failing_variant(void **state)
     snprintf(path, sizeof path, "%s/results.csv", dir);
     char *text = read_all(path);
     assert_non_null(text);
-    const char *header = "tank.water_height,status,t_empty,t_empty_ode,v0,q0,jet_range0";
+    const char *header = "tank.water_height,t_empty,t_empty_ode,v0,q0,jet_range0,h_max_abs_error,"
+                         "status\n";
     assert_memory_equal(text, header, strlen(header));
     /* one row per variant, in order, with its value and status */
     char *line = strchr(text, '\n') + 1;
-    const char *vals[3] = {"1,ok,", "-2,failed,", "4,ok,"};
+    const char *vals[3] = {"1,", "-2,", "4,"}, *status[3] = {",ok\n", ",failed\n", ",ok\n"};
     int rows = 0;
     for (int i = 0; i < 3; i++) {
         assert_memory_equal(line, vals[i], strlen(vals[i]));
-        line = strchr(line, '\n') + 1;
+        char *end = strchr(line, '\n') + 1;
+        assert_memory_equal(end - strlen(status[i]), status[i], strlen(status[i]));
+        line = end;
         rows++;
     }
     assert_int_equal(*line, '\0');
     assert_int_equal(rows, 3);
     /* the ok rows carry their numbers: t_empty = (S/s) sqrt(2H/g) */
     char *r1 = strchr(text, '\n') + 1;
-    double t1 = atof(strchr(strchr(r1, ',') + 1, ',') + 1);
+    double t1 = atof(strchr(r1, ',') + 1);
     assert_double_equal(t1, 40000 * sqrt(2 / 9.81), 1e-6);
     free(text);
     /* the failure reason is in results.md */
