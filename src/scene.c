@@ -954,13 +954,30 @@ static double vlen(const double *v)
     return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
 }
 
+/* "file:line" of a key (its own line, its --set, or its section's line). */
+static const char *key_where(struct raw *r, const char *section, int ordinal, const char *key,
+                             char *buf, size_t cap)
+{
+    int sec = find_section(r, section, ordinal);
+    struct raw_entry *e = sec >= 0 ? find_entry(r, sec, key) : NULL;
+    if (e)
+        return where(r, e, buf, cap);
+    if (sec >= 0 && r->sections[sec].line > 0)
+        snprintf(buf, cap, "%s:%d", r->path, r->sections[sec].line);
+    else
+        snprintf(buf, cap, "%s", r->path);
+    return buf;
+}
+
 /* Cross-field validation (after every key converted). */
 static int validate(struct raw *r, struct scene *sc, struct scene_error *err)
 {
+    char at[700];
     const char *f = r->path;
     int dim = sc->scene.dim;
     if (vlen(sc->scene.gravity) == 0 && sc->scene.kind == SCENE_TOWER) {
-        set_err(err, "%s: scene.gravity: expected a non-zero vector for a tower, got 0", f);
+        set_err(err, "%s: scene.gravity: expected a non-zero vector for a tower, got 0",
+                key_where(r, "scene", 0, "gravity", at, sizeof at));
         return -1;
     }
     if (sc->scene.kind == SCENE_TOWER) {
@@ -969,20 +986,21 @@ static int validate(struct raw *r, struct scene *sc, struct scene_error *err)
         if (isnan(t->orifice_diameter) && isnan(t->orifice_area)) {
             set_err(err, "%s: tank.orifice_diameter: missing (give orifice_diameter in m or "
                          "orifice_area in m^2)",
-                    f);
+                    key_where(r, "tank", 0, "orifice_diameter", at, sizeof at));
             return -1;
         }
         if (!isnan(t->orifice_diameter)) {
             if (t->orifice_diameter >= t->side) {
                 set_err(err, "%s: tank.orifice_diameter: expected less than the tank side %g m, "
                              "got %g",
-                        f, t->side, t->orifice_diameter);
+                        key_where(r, "tank", 0, "orifice_diameter", at, sizeof at), t->side,
+                        t->orifice_diameter);
                 return -1;
             }
             t->orifice_area = M_PI * 0.25 * t->orifice_diameter * t->orifice_diameter;
         } else if (t->orifice_area >= S) {
             set_err(err, "%s: tank.orifice_area: expected less than the tank floor %g m^2, got %g",
-                    f, S, t->orifice_area);
+                    key_where(r, "tank", 0, "orifice_area", at, sizeof at), S, t->orifice_area);
             return -1;
         }
         return 0; /* duration NAN = auto: until empty */
@@ -991,7 +1009,7 @@ static int validate(struct raw *r, struct scene *sc, struct scene_error *err)
     if (isnan(sc->scene.duration)) {
         set_err(err, "%s: scene.duration: expected a number of seconds (auto is only for kind = "
                      "tower)",
-                f);
+                key_where(r, "scene", 0, "duration", at, sizeof at));
         return -1;
     }
     struct scene_fluid *fl = &sc->fluid;
@@ -1000,7 +1018,8 @@ static int validate(struct raw *r, struct scene *sc, struct scene_error *err)
     if (fl->kernel_radius < fl->particle_spacing || fl->kernel_radius > 6 * fl->particle_spacing) {
         set_err(err, "%s: fluid.kernel_radius: expected between particle_spacing and 6 x "
                      "particle_spacing (%g..%g m), got %g",
-                f, fl->particle_spacing, 6 * fl->particle_spacing, fl->kernel_radius);
+                key_where(r, "fluid", 0, "kernel_radius", at, sizeof at), fl->particle_spacing,
+                6 * fl->particle_spacing, fl->kernel_radius);
         return -1;
     }
     if (sc->nblocks == 0) {
