@@ -220,6 +220,7 @@ int runner_run(const struct scene *sc, const struct run_options *o)
     cJSON_AddStringToObject(root, "status", failed ? "failed" : "ok");
     if (failed && err[0])
         cJSON_AddStringToObject(root, "error", err);
+    scene_to_json(sc, root);
     ops->summary(sim, root);
     record_json_add(root, "rows", ts->rows);
     record_json_add(root, "frames", k);

@@ -25,7 +25,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fluid/record.h"
 #include "fluid/util.h"
+#include <cjson/cJSON.h>
 
 /* ---- the raw store --------------------------------------------------- */
 
@@ -1334,4 +1336,93 @@ void scene_print_keys(FILE *fp, int markdown)
             fprintf(fp, "  %-24s %-8s %-14s %s (%s; %s)\n", k->key, k->unit[0] ? k->unit : "-",
                     k->def ? k->def : "required", k->help, kinds, exp);
     }
+}
+
+/* ---- JSON ---------------------------------------------------------------------- */
+
+static void section_json(const struct scene *sc, cJSON *obj, const char *name, const char *base)
+{
+    unsigned kmask = sc->scene.kind == SCENE_TOWER ? K_TOWER : K_SPH;
+    for (size_t j = 0; j < NKEYS; j++) {
+        const struct key_def *k = &keys[j];
+        if (strcmp(k->section, name) || skip_key(k, base, kmask))
+            continue;
+        const void *field = base + k->offset;
+        switch (k->type) {
+        case T_NUM: {
+            double v = *(const double *)field;
+            if (isnan(v))
+                cJSON_AddStringToObject(obj, k->key, (k->flags & F_AUTO) ? "auto" : "unset");
+            else
+                record_json_add(obj, k->key, v);
+            break;
+        }
+        case T_INT:
+            record_json_add(obj, k->key, *(const int *)field);
+            break;
+        case T_VEC:
+        case T_RGB: {
+            const double *v = field;
+            if (isnan(v[0])) {
+                cJSON_AddStringToObject(obj, k->key, "auto");
+                break;
+            }
+            cJSON *a = cJSON_AddArrayToObject(obj, k->key);
+            int n = k->type == T_RGB ? 3 : sc->scene.dim;
+            for (int i = 0; i < n; i++) {
+                char buf[40];
+                snprintf(buf, sizeof buf, "%.17g", v[i]);
+                cJSON_AddItemToArray(a, cJSON_CreateRaw(buf));
+            }
+            break;
+        }
+        case T_STR:
+            cJSON_AddStringToObject(obj, k->key, (const char *)field);
+            break;
+        case T_BOOL:
+            cJSON_AddBoolToObject(obj, k->key, *(const int *)field);
+            break;
+        case T_ENUM:
+            cJSON_AddStringToObject(obj, k->key, k->names[*(const int *)field]);
+            break;
+        }
+    }
+}
+
+void scene_to_json(const struct scene *sc, struct cJSON *root)
+{
+    cJSON *p = cJSON_AddObjectToObject(root, "parameters");
+    section_json(sc, cJSON_AddObjectToObject(p, "scene"), "scene", (const char *)&sc->scene);
+    if (sc->scene.kind == SCENE_TOWER) {
+        section_json(sc, cJSON_AddObjectToObject(p, "tank"), "tank", (const char *)&sc->tank);
+    } else {
+        section_json(sc, cJSON_AddObjectToObject(p, "fluid"), "fluid", (const char *)&sc->fluid);
+        section_json(sc, cJSON_AddObjectToObject(p, "tank"), "tank", (const char *)&sc->tank);
+        cJSON *a = cJSON_AddArrayToObject(p, "block");
+        for (int i = 0; i < sc->nblocks; i++) {
+            cJSON *o = cJSON_CreateObject();
+            section_json(sc, o, "block", (const char *)&sc->blocks[i]);
+            cJSON_AddItemToArray(a, o);
+        }
+        a = cJSON_AddArrayToObject(p, "collider");
+        for (int i = 0; i < sc->ncolliders; i++) {
+            cJSON *o = cJSON_CreateObject();
+            section_json(sc, o, "collider", (const char *)&sc->colliders[i]);
+            cJSON_AddItemToArray(a, o);
+        }
+        a = cJSON_AddArrayToObject(p, "sink");
+        for (int i = 0; i < sc->nsinks; i++) {
+            cJSON *o = cJSON_CreateObject();
+            section_json(sc, o, "sink", (const char *)&sc->sinks[i]);
+            cJSON_AddItemToArray(a, o);
+        }
+        if (sc->probe.present)
+            section_json(sc, cJSON_AddObjectToObject(p, "probe"), "probe",
+                         (const char *)&sc->probe);
+        if (sc->domain.present)
+            section_json(sc, cJSON_AddObjectToObject(p, "domain"), "domain",
+                         (const char *)&sc->domain);
+    }
+    section_json(sc, cJSON_AddObjectToObject(p, "render"), "render", (const char *)&sc->render);
+    section_json(sc, cJSON_AddObjectToObject(p, "camera"), "camera", (const char *)&sc->camera);
 }

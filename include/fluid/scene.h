@@ -167,4 +167,9 @@ void scene_print_keys(FILE *fp, int markdown);
 
 const char *scene_kind_name(int kind);
 
+struct cJSON;
+/* Add "parameters": every resolved key, section by section (repeated
+ * sections as arrays), to a summary object. */
+void scene_to_json(const struct scene *sc, struct cJSON *root);
+
 #endif
