@@ -50,6 +50,7 @@ struct sph_scene {
     int particles0;
     double wall0;
     double derr_max_run; /* over the samples */
+    double derr_mean_sum; /* sum over the samples of the mean density error */
     double mean_nb_sum;
     int nsamples_taken;
     struct sph_tank tank; /* the orifice comparison (tank.present) */
@@ -160,6 +161,7 @@ static void sph_scene_sample(void *self, double *row)
     row[C_Q] = NAN; /* filled by finalize (centred difference) */
     if (ss->s->t > 0)
         ss->derr_max_run = fmax(ss->derr_max_run, st.density_error_max);
+    ss->derr_mean_sum += st.density_error_mean;
     ss->mean_nb_sum += st.mean_neighbours;
     ss->nsamples_taken++;
     if (ss->opt->vtk && ss->opt->outdir_resolved) {
@@ -221,6 +223,9 @@ static void sph_scene_summary(void *self, cJSON *root)
     record_json_add(root, "mean_neighbours",
                     ss->nsamples_taken ? ss->mean_nb_sum / ss->nsamples_taken : NAN);
     record_json_add(root, "density_error_max", ss->derr_max_run);
+    /* the time average of the mean over the particles: the compressibility */
+    record_json_add(root, "density_error_mean",
+                    ss->nsamples_taken ? ss->derr_mean_sum / ss->nsamples_taken : NAN);
     record_json_add(root, "t_front_far", ss->t_front_far);
     record_json_add(root, "removed", (double)(s->removed_domain + s->removed_sink));
     record_json_add(root, "removed_domain", (double)s->removed_domain);
