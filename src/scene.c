@@ -123,7 +123,6 @@ static int section_kind(const char *name)
 
 static int add_section(struct raw *r, const char *name, int line)
 {
-    char buf[128];
     int k = section_kind(name);
     if (k < 0) {
         char list[256] = "";
@@ -157,7 +156,6 @@ static int add_section(struct raw *r, const char *name, int line)
     snprintf(s->name, sizeof s->name, "%s", name);
     s->line = line;
     s->ordinal = ordinal;
-    (void)buf;
     return r->nsections - 1;
 }
 

@@ -105,7 +105,6 @@ static void sph_scene_destroy(void *self)
         return;
     vtk_series_close(ss->vtk);
     sph_film_destroy(ss->film);
-    sph_tank_free(&ss->tank);
     sph_destroy(ss->s);
     free(ss);
 }
@@ -154,8 +153,8 @@ static void sph_scene_sample(void *self, double *row)
     row[C_OUTFLOW] = ss->s->outflow_volume;
     row[C_PARTICLES] = st.particles;
     row[C_REMOVED] = (double)(ss->s->removed_domain + ss->s->removed_sink);
-    sph_tank_sample(&ss->tank, ss->s, st.level, &row[C_TANK_VOLUME], &row[C_H_TOR],
-                    &row[C_Q_TOR], &row[C_JET_X]);
+    sph_tank_sample(&ss->tank, ss->s, &row[C_TANK_VOLUME], &row[C_H_TOR], &row[C_Q_TOR],
+                    &row[C_JET_X]);
     if (!sc->probe.present && ss->tank.present)
         row[C_LEVEL] = ss->tank.level; /* the tank's cavity is the probe */
     row[C_Q] = NAN; /* filled by finalize (centred difference) */

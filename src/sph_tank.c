@@ -54,11 +54,6 @@ void sph_tank_init(struct sph_tank *t, const struct scene *sc, const struct sph 
     }
 }
 
-void sph_tank_free(struct sph_tank *t)
-{
-    (void)t;
-}
-
 static void measure(struct sph_tank *t, const struct sph *s)
 {
     struct sph_stats st;
@@ -118,14 +113,12 @@ double sph_tank_recent_flow(const struct sph_tank *t)
     return dt > 0 ? (t->hist_v[a] - t->hist_v[b]) / dt : NAN;
 }
 
-void sph_tank_sample(struct sph_tank *t, const struct sph *s, double probe_level,
-                     double *tank_volume, double *h_tor, double *q_tor, double *jet_x)
+void sph_tank_sample(const struct sph_tank *t, const struct sph *s, double *tank_volume,
+                     double *h_tor, double *q_tor, double *jet_x)
 {
-    (void)probe_level;
     *tank_volume = *h_tor = *q_tor = *jet_x = NAN;
     if (!t->present)
         return;
-    measure(t, s);
     *tank_volume = t->volume;
     if (t->opened) {
         double hl = sph_tank_torricelli_level(t, s->t);

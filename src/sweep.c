@@ -143,6 +143,7 @@ struct variant {
     int status;       /* exit status */
     char reason[200]; /* first line of stderr on failure */
     cJSON *summary;
+    int frames;       /* frames the run wrote (from its summary) */
     /* time series */
     int rows, cols;
     char **names;
@@ -237,6 +238,8 @@ static void load_results(struct variant *v)
         if (text && fread(text, 1, (size_t)n, fp) == (size_t)n) {
             text[n] = '\0';
             v->summary = cJSON_Parse(text);
+            const cJSON *fr = cJSON_GetObjectItemCaseSensitive(v->summary, "frames");
+            v->frames = cJSON_IsNumber(fr) ? fr->valueint : 0;
         }
         free(text);
         fclose(fp);
@@ -428,17 +431,15 @@ static int tile_frame(struct variant *vs, int n, int k, int W, int H, const char
         double x0 = (i % cols) * tw + (tw - cw) / 2, y0 = (i / cols) * th + (th - ch) / 2;
         char fp[900];
         cairo_surface_t *img = NULL;
-        for (int kk = k; kk >= 0 && !img; kk--) {
+        if (vs[i].frames > 0) {
+            /* a shorter run holds its last frame */
+            int kk = k < vs[i].frames ? k : vs[i].frames - 1;
             snprintf(fp, sizeof fp, "%s/frames/frame_%05d.png", vs[i].dir, kk);
-            if (access(fp, R_OK) == 0) {
-                img = cairo_image_surface_create_from_png(fp);
-                if (cairo_surface_status(img) != CAIRO_STATUS_SUCCESS) {
-                    cairo_surface_destroy(img);
-                    img = NULL;
-                }
+            img = cairo_image_surface_create_from_png(fp);
+            if (cairo_surface_status(img) != CAIRO_STATUS_SUCCESS) {
+                cairo_surface_destroy(img);
+                img = NULL;
             }
-            if (kk < k - 100000)
-                break;
         }
         cairo_save(cr);
         cairo_rectangle(cr, x0, y0, cw, ch);
@@ -673,12 +674,8 @@ int sweep_main(const char *scene, const char *const *sets, int nsets, const char
     /* the side-by-side film */
     if (o->video) {
         int nf = 0;
-        for (int i = 0; i < n; i++) {
-            cJSON *fr = v[i].summary ? cJSON_GetObjectItemCaseSensitive(v[i].summary, "frames")
-                                     : NULL;
-            if (cJSON_IsNumber(fr) && fr->valueint > nf)
-                nf = fr->valueint;
-        }
+        for (int i = 0; i < n; i++)
+            nf = v[i].frames > nf ? v[i].frames : nf;
         char fdir[700];
         snprintf(fdir, sizeof fdir, "%s/frames", outdir);
         if (nf > 0 && util_mkdirs(fdir) == 0) {

@@ -37,13 +37,12 @@ struct sph_tank {
 };
 
 void sph_tank_init(struct sph_tank *t, const struct scene *sc, const struct sph *s);
-void sph_tank_free(struct sph_tank *t);
 /* After each advance: opening, history. */
 void sph_tank_track(struct sph_tank *t, const struct sph *s);
-/* Time-series values; probe_level is the scene's probe level (NAN if none,
- * then the tank's own level is written there). */
-void sph_tank_sample(struct sph_tank *t, const struct sph *s, double probe_level,
-                     double *tank_volume, double *h_tor, double *q_tor, double *jet_x);
+/* Time-series values at the time of the last sph_tank_track (which measured
+ * the level and the tank volume). */
+void sph_tank_sample(const struct sph_tank *t, const struct sph *s, double *tank_volume,
+                     double *h_tor, double *q_tor, double *jet_x);
 /* Level and flow of the Torricelli tank at time t (absolute level). */
 double sph_tank_torricelli_level(const struct sph_tank *t, double time);
 /* Flow over the last flow_window (causal), for the HUD. */
