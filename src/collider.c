@@ -10,43 +10,6 @@
 #include <math.h>
 #include <string.h>
 
-#include "fluid/scene.h"
-
-void collider_from_scene(struct collider *c, const struct scene_collider *s, int dim)
-{
-    memset(c, 0, sizeof *c);
-    c->shape = s->shape;
-    c->inside = s->inside;
-    c->dim = dim;
-    c->e = s->restitution;
-    c->friction = s->friction;
-    for (int d = 0; d < 3; d++) {
-        c->lo[d] = s->min[d];
-        c->hi[d] = s->max[d];
-        c->c[d] = s->center[d];
-    }
-    c->radius = s->radius;
-    c->height = s->height;
-    if (s->shape == SHAPE_PLANE) {
-        double l = 0;
-        for (int d = 0; d < dim; d++)
-            l += s->normal[d] * s->normal[d];
-        l = sqrt(l);
-        for (int d = 0; d < dim; d++) {
-            c->n[d] = s->normal[d] / l;
-            c->d += c->n[d] * s->point[d];
-        }
-    }
-    if (s->shape == SHAPE_TANK) {
-        c->inside = 1;
-        c->wall = s->wall_thickness;
-        c->orifice_r = 0.5 * s->orifice_diameter;
-        c->orifice_y = s->min[1] + s->orifice_height;
-        c->orifice_axis = (s->orifice_wall == WALL_PX || s->orifice_wall == WALL_NX) ? 0 : 2;
-        c->orifice_side = (s->orifice_wall == WALL_PX || s->orifice_wall == WALL_PZ) ? 1 : -1;
-        c->open = 1;
-    }
-}
 
 /* Exact SDF of the box [lo, hi] (negative inside). */
 static double sdf_box(const double lo[3], const double hi[3], const double x[3], int dim)

@@ -109,7 +109,7 @@ static const struct {
     {"block", 1, SCENE_MAX_BLOCKS},       {"collider", 1, SCENE_MAX_COLLIDERS},
     {"sink", 1, SCENE_MAX_SINKS},         {"probe", 0, 1},
     {"domain", 0, 1},   {"render", 0, 1}, {"camera", 0, 1},
-    {"output", 0, 1},
+    {"output", 0, 1},   {"verify", 0, 1},
 };
 #define NSECTION_NAMES (sizeof section_names / sizeof section_names[0])
 
@@ -416,6 +416,11 @@ static const char *const shape_names[] = {"plane", "sphere", "box", "cylinder", 
 static const char *const wall_names[] = {"+x", "-x", "+z", "-z", NULL};
 static const char *const color_names[] = {"speed", "pressure", "density", "none", NULL};
 static const char *const proj_names[] = {"auto", "perspective", "orthographic", NULL};
+static const char *const boundary_names[] = {"particles", "implicit", NULL};
+/* index = bit mask of the axes (x 1, y 2, z 4) */
+static const char *const axes_names[] = {"none", "x", "y", "x y", "z", "x z", "y z", "x y z", NULL};
+static const char *const verify_names[] = {"none", "hydrostatic", "still_water", "poiseuille",
+                                           "taylor_green", NULL};
 
 #define INF HUGE_VAL
 #define S_(f) offsetof(struct scene_common, f)
@@ -427,6 +432,7 @@ static const char *const proj_names[] = {"auto", "perspective", "orthographic", 
 #define RE(f) offsetof(struct scene_render, f)
 #define CA(f) offsetof(struct scene_camera, f)
 #define OU(f) offsetof(struct scene_output, f)
+#define VE(f) offsetof(struct scene_verify, f)
 
 static const struct key_def keys[] = {
     {"scene", "name", T_STR, S_(name), NULL, 0, 0, 0, K_ALL, NULL, "",
@@ -490,6 +496,11 @@ static const struct key_def keys[] = {
      "dynamic viscosity mu"},
     {"fluid", "artificial_viscosity", T_NUM, FL(artificial_viscosity), "0.1", 0, 10, 0, K_SPH, NULL,
      "", "Monaghan alpha (a numerical device, 0 = off)"},
+    {"fluid", "boundary", T_ENUM, FL(boundary), "particles", 0, 0, 0, K_SPH, boundary_names, "",
+     "walls: particles (Akinci boundary particles on every collider) | implicit (the seed's "
+     "rho0 F(phi) correction)"},
+    {"fluid", "background_pressure", T_NUM, FL(background_pressure), "0", 0, 1e12, 0, K_SPH, NULL,
+     "Pa", "added to the equation of state (enclosed and periodic flows only)"},
     {"fluid", "xsph", T_NUM, FL(xsph), "0", 0, 1, 0, K_SPH, NULL, "",
      "XSPH velocity smoothing epsilon (0 = off)"},
     {"fluid", "dt", T_NUM, FL(dt), "auto", 0, 10, F_AUTO | F_LO_OPEN, K_SPH, NULL, "s",
@@ -503,6 +514,9 @@ static const struct key_def keys[] = {
     {"block", "max", T_VEC, BL(max), NULL, -1e6, 1e6, 0, K_SPH, NULL, "m", "upper corner"},
     {"block", "velocity", T_VEC, BL(velocity), "0 0 0", -1e4, 1e4, 0, K_SPH, NULL, "m/s",
      "initial velocity"},
+    {"block", "taylor_green", T_NUM, BL(taylor_green), "0", 0, 1e4, 0, K_SPH, NULL, "m/s",
+     "adds the Taylor-Green vortex u = -U cos(kx) sin(ky), v = U sin(kx) cos(ky) of this "
+     "amplitude U, one period over the block"},
 
     {"collider", "shape", T_ENUM, CO(shape), NULL, 0, 0, 0, K_SPH, shape_names, "",
      "plane | sphere | box | cylinder | tank"},
@@ -543,6 +557,8 @@ static const struct key_def keys[] = {
     {"domain", "min", T_VEC, BX(min), NULL, -1e6, 1e6, 0, K_SPH, NULL, "m",
      "lower corner of the simulated region (default: the colliders' bounds)"},
     {"domain", "max", T_VEC, BX(max), NULL, -1e6, 1e6, 0, K_SPH, NULL, "m", "upper corner"},
+    {"domain", "periodic", T_ENUM, BX(periodic), "none", 0, 0, 0, K_SPH, axes_names, "",
+     "axes along which the domain wraps: none | x | y | z | x y | x z | y z | x y z"},
 
     {"render", "width", T_INT, RE(width), "1280", 16, 7680, 0, K_ALL, NULL, "px", "frame width"},
     {"render", "height", T_INT, RE(height), "720", 16, 4320, 0, K_ALL, NULL, "px",
@@ -570,6 +586,8 @@ static const struct key_def keys[] = {
     {"camera", "fov", T_NUM, CA(fov), "35", 1, 170, 0, K_ALL, NULL, "deg",
      "vertical field of view"},
 
+    {"verify", "case", T_ENUM, VE(kind), "none", 0, 0, 0, K_SPH, verify_names, "",
+     "the analytic answer `fluid verify` compares the run with"},
     {"output", "vtk", T_BOOL, OU(vtk), "false", 0, 0, 0, K_SPH, NULL, "",
      "write vtk/particles_NNNNN.vtu and particles.pvd"},
 };
@@ -592,6 +610,7 @@ static char *section_base(struct scene *sc, const char *name, int ordinal)
     if (!strcmp(name, "render")) return (char *)&sc->render;
     if (!strcmp(name, "camera")) return (char *)&sc->camera;
     if (!strcmp(name, "output")) return (char *)&sc->output;
+    if (!strcmp(name, "verify")) return (char *)&sc->verify;
     if (!strcmp(name, "probe")) return (char *)&sc->probe;
     if (!strcmp(name, "domain")) return (char *)&sc->domain;
     if (!strcmp(name, "block")) return (char *)&sc->blocks[ordinal];
@@ -1094,6 +1113,12 @@ static int validate(struct raw *r, struct scene *sc, struct scene_error *err)
         }
     }
     if (sc->domain.present) {
+        if (dim == 2 && (sc->domain.periodic & 4)) {
+            set_err(err, "%s: domain.periodic: expected axes of a 2D scene (x, y), got \"%s\"",
+                    key_where(r, "domain", 0, "periodic", at, sizeof at),
+                    axes_names[sc->domain.periodic]);
+            return -1;
+        }
         for (int d = 0; d < dim; d++)
             if (!(sc->domain.max[d] > sc->domain.min[d])) {
                 set_err(err, "%s:%d: domain.max: expected each component above domain.min", f,
@@ -1144,7 +1169,7 @@ int scene_load(struct scene *sc, const char *path, const char *const *sets, int 
     kind = sc->scene.kind;
     dim = sc->scene.dim;
     /* Defaults of the single sections that are absent. */
-    static const char *const singles[] = {"tank", "fluid", "render", "camera", "output"};
+    static const char *const singles[] = {"tank", "fluid", "render", "camera", "output", "verify"};
     for (size_t i = 0; i < sizeof singles / sizeof singles[0]; i++)
         if (find_section(&r, singles[i], 0) < 0) {
             if (kind == SCENE_TOWER && !strcmp(singles[i], "tank")) {
@@ -1155,7 +1180,8 @@ int scene_load(struct scene *sc, const char *path, const char *const *sets, int 
                 set_err(err, "%s: [fluid]: missing section (required for kind = sph)", path);
                 goto done;
             }
-            if (kind == SCENE_TOWER && (!strcmp(singles[i], "fluid") || !strcmp(singles[i], "output")))
+            if (kind == SCENE_TOWER && (!strcmp(singles[i], "fluid") || !strcmp(singles[i], "output") ||
+                                        !strcmp(singles[i], "verify")))
                 continue;
             if (add_section(&r, singles[i], 0) < 0)
                 goto done;
@@ -1287,6 +1313,8 @@ static void write_all(const struct scene *sc, FILE *fp, int with_units)
         if (sc->domain.present)
             write_section(sc, fp, "domain", (const char *)&sc->domain, with_units);
         write_section(sc, fp, "output", (const char *)&sc->output, with_units);
+        if (sc->verify.kind)
+            write_section(sc, fp, "verify", (const char *)&sc->verify, with_units);
     }
     write_section(sc, fp, "render", (const char *)&sc->render, with_units);
     write_section(sc, fp, "camera", (const char *)&sc->camera, with_units);
@@ -1420,6 +1448,9 @@ void scene_to_json(const struct scene *sc, struct cJSON *root)
         if (sc->domain.present)
             section_json(sc, cJSON_AddObjectToObject(p, "domain"), "domain",
                          (const char *)&sc->domain);
+        if (sc->verify.kind)
+            section_json(sc, cJSON_AddObjectToObject(p, "verify"), "verify",
+                         (const char *)&sc->verify);
     }
     section_json(sc, cJSON_AddObjectToObject(p, "render"), "render", (const char *)&sc->render);
     section_json(sc, cJSON_AddObjectToObject(p, "camera"), "camera", (const char *)&sc->camera);

@@ -14,10 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "fluid/scene.h"
 #include "fluid/util.h"
-
-#define TAIT_GAMMA 7.0
 
 /* Cells of side h / K searched +-K around a particle: K = 2 scans (5/6)^3 =
  * 58% of the volume of the classic 3^3 cells of side h (fewer candidates per
@@ -51,31 +48,6 @@ double sph_lattice_mass(int dim, double spacing, double h, double rho0, double *
     return rho0 / sum;
 }
 
-void sph_params_from_scene(struct sph_params *p, const struct scene *sc)
-{
-    const struct scene_fluid *f = &sc->fluid;
-    memset(p, 0, sizeof *p);
-    p->dim = sc->scene.dim;
-    p->spacing = f->particle_spacing;
-    p->h = f->kernel_radius;
-    p->rho0 = f->rest_density;
-    p->eos = f->eos;
-    p->k = f->gas_stiffness;
-    p->c = f->eos == EOS_GAS ? sqrt(f->gas_stiffness) : f->sound_speed;
-    p->tait_B = f->rest_density * f->sound_speed * f->sound_speed / TAIT_GAMMA;
-    p->clamp_negative = f->clamp_negative_pressure;
-    p->mu = f->viscosity;
-    p->alpha = f->artificial_viscosity;
-    p->xsph = f->xsph;
-    for (int d = 0; d < 3; d++)
-        p->g[d] = d < p->dim ? sc->scene.gravity[d] : 0;
-    p->dt_fixed = f->dt;
-    p->cfl = f->cfl;
-    p->max_speed = f->max_speed;
-    p->radius = 0.5 * f->particle_spacing;
-    p->mass = sph_lattice_mass(p->dim, p->spacing, p->h, p->rho0, NULL);
-}
-
 /* ---- particle storage ----------------------------------------------------- */
 
 static int particles_reserve(struct sph *s, int need)
@@ -87,9 +59,9 @@ static int particles_reserve(struct sph *s, int need)
     while (cap < need)
         cap *= 2;
     double **arrs[] = {&P->x, &P->y, &P->z, &P->vx, &P->vy, &P->vz,
-                       &P->ax, &P->ay, &P->az, &P->rho, &P->p, &s->spare,
+                       &P->ax, &P->ay, &P->az, &P->rho, &P->p, &s->spare, &P->rho_wall,
                        &s->xs[0], &s->xs[1], &s->xs[2]};
-    int narr = s->prm.xsph > 0 ? 15 : 12;
+    int narr = s->prm.xsph > 0 ? 16 : 13;
     for (int i = 0; i < narr; i++) {
         double *a = realloc(*arrs[i], (size_t)cap * sizeof(double));
         if (!a) {
@@ -99,8 +71,8 @@ static int particles_reserve(struct sph *s, int need)
         memset(a + P->cap, 0, (size_t)(cap - P->cap) * sizeof(double));
         *arrs[i] = a;
     }
-    int **iarrs[] = {&P->nnb, &P->id, &s->ispare};
-    for (int i = 0; i < 3; i++) {
+    int **iarrs[] = {&P->nnb, &P->bnb, &P->id, &s->ispare};
+    for (int i = 0; i < 4; i++) {
         int *a = realloc(*iarrs[i], (size_t)cap * sizeof(int));
         if (!a) {
             fprintf(stderr, "fluid: out of memory for %d particles\n", cap);
@@ -115,17 +87,25 @@ static int particles_reserve(struct sph *s, int need)
         return -1;
     }
     s->nbl = l;
+    l = realloc(s->bnl, (size_t)cap * (size_t)s->bnbcap * sizeof(int));
+    if (!l) {
+        fprintf(stderr, "fluid: out of memory for the neighbour lists of %d particles\n", cap);
+        return -1;
+    }
+    s->bnl = l;
     P->cap = cap;
     return 0;
 }
 
 double sph_bytes_per_particle(const struct sph *s)
 {
-    int narr = s->prm.xsph > 0 ? 15 : 12;
-    double per = narr * sizeof(double) + 3 * sizeof(int) + 2 * sizeof(int) /* + grid */
-                 + s->nbcap * sizeof(int);                                 /* lists */
+    int narr = s->prm.xsph > 0 ? 16 : 13;
+    double per = narr * sizeof(double) + 4 * sizeof(int) + 3 * sizeof(int) /* + grid */
+                 + (s->nbcap + s->bnbcap) * sizeof(int);                   /* lists */
     double cells = (double)(s->grid.ncells * 2 + 1) * sizeof(int);
-    return per + (s->P.n > 0 ? cells / s->P.n : 0);
+    double boundary = (double)s->B.n * (4 * sizeof(double) + sizeof(int)) +
+                      (s->B.n ? (double)(s->grid.ncells + 1) * sizeof(int) : 0);
+    return per + (s->P.n > 0 ? (cells + boundary) / s->P.n : 0);
 }
 
 struct sph *sph_create(const struct sph_params *prm, const double lo[3], const double hi[3],
@@ -142,6 +122,10 @@ struct sph *sph_create(const struct sph_params *prm, const double lo[3], const d
     /* Room for 40% more neighbours than a lattice at rest; a particle with
      * more (strong compression) falls back to scanning its cells. */
     s->nbcap = (int)ceil(1.4 * s->lattice_neighbours) + 1;
+    /* Boundary neighbours: one layer per wall; three walls meet at a 3D
+     * vertex.  More falls back to scanning the cells. */
+    s->bnbcap = (int)ceil(0.75 * s->lattice_neighbours) + 4;
+    s->min_pair_distance = HUGE_VAL;
     if (!(s->prm.mass > 0))
         s->prm.mass = sph_lattice_mass(prm->dim, prm->spacing, prm->h, prm->rho0, NULL);
     for (int d = 0; d < 3; d++) {
@@ -160,9 +144,22 @@ struct sph *sph_create(const struct sph_params *prm, const double lo[3], const d
         s->auto_max_speed = 1;
     }
     s->a_max = vnorm3(prm->g);
-    s->walls = 1;
-    wall_table(s);
-    if (grid_init(&s->grid, prm->dim, s->dom_lo, s->dom_hi, prm->h / SPH_CELLS_PER_H)) {
+    s->walls = prm->boundary == SPH_BOUNDARY_IMPLICIT;
+    if (s->walls)
+        wall_table(s);
+    int rc = grid_init(&s->grid, prm->dim, s->dom_lo, s->dom_hi, prm->h, prm->periodic);
+    if (rc == -2) {
+        static const char axis[] = "xyz";
+        int d = 0;
+        while (d < 2 && !(prm->periodic[d] && s->dom_hi[d] - s->dom_lo[d] < 3 * prm->h))
+            d++;
+        snprintf(err, cap,
+                 "the periodic axis %c is %g m long: expected at least 3 kernel radii (%g m)",
+                 axis[d], s->dom_hi[d] - s->dom_lo[d], 3 * prm->h);
+        free(s);
+        return NULL;
+    }
+    if (rc) {
         snprintf(err, cap, "the domain needs too many grid cells (h = %g m over [%g..%g])",
                  prm->h, lo[0], hi[0]);
         free(s);
@@ -179,7 +176,9 @@ void sph_destroy(struct sph *s)
     struct sph_particles *P = &s->P;
     free(P->x), free(P->y), free(P->z), free(P->vx), free(P->vy), free(P->vz);
     free(P->ax), free(P->ay), free(P->az), free(P->rho), free(P->p), free(P->nnb), free(P->id);
-    free(s->spare), free(s->ispare), free(s->nbl);
+    free(P->bnb), free(P->rho_wall);
+    free(s->spare), free(s->ispare), free(s->nbl), free(s->bnl);
+    boundary_free(&s->B);
     free(s->xs[0]), free(s->xs[1]), free(s->xs[2]);
     grid_free(&s->grid);
     free(s);
@@ -190,6 +189,7 @@ int sph_add_collider(struct sph *s, const struct collider *c)
     if (s->ncol >= SPH_MAX_COLLIDERS)
         return -1;
     s->col[s->ncol++] = *c;
+    s->boundary_dirty = 1;
     return 0;
 }
 
@@ -207,6 +207,8 @@ int sph_add_particle(struct sph *s, const double x[3], const double v[3])
     P->vz[i] = s->prm.dim == 3 ? v[2] : 0;
     P->rho[i] = s->prm.rho0;
     P->id[i] = i;
+    /* the first step's CFL limit sees the initial velocities */
+    s->v_max = fmax(s->v_max, vnorm3((const double[3]){v[0], v[1], s->prm.dim == 3 ? v[2] : 0}));
     return 0;
 }
 
@@ -240,11 +242,16 @@ int sph_add_block(struct sph *s, const double lo[3], const double hi[3], const d
 
 /* ---- neighbours ------------------------------------------------------------- */
 
-/* The neighbour list of particle i (nbcap slots; nnb[i] entries when
- * nnb[i] <= nbcap). */
+/* The neighbour lists of particle i (nbcap / bnbcap slots; nnb[i] / bnb[i]
+ * entries when they fit). */
 static inline int *nb_list(const struct sph *s, int i)
 {
     return s->nbl + (size_t)i * (size_t)s->nbcap;
+}
+
+static inline int *bnb_list(const struct sph *s, int i)
+{
+    return s->bnl + (size_t)i * (size_t)s->bnbcap;
 }
 
 /* Permute one array into cell order through the spare buffer (pointer swap). */
@@ -258,12 +265,39 @@ static void permute(double **arr, double **spare, const int *order, int n)
     *spare = src;
 }
 
+static int any_periodic(const struct sph *s)
+{
+    return s->grid.periodic[0] || s->grid.periodic[1] || s->grid.periodic[2];
+}
+
+/* Tanks' orifices are closed until open_at: decided at the start of each
+ * step (step 0 included), before any pass sees the walls. */
+static void tanks_update(struct sph *s)
+{
+    for (int c = 0; c < s->ncol; c++)
+        if (s->col[c].shape == SHAPE_TANK) {
+            int open = s->t >= s->open_at;
+            if (open != s->col[c].open) {
+                s->col[c].open = open;
+                s->boundary_dirty = 1;
+            }
+        }
+}
+
 /* Build the grid, reorder the particles into cell order and drop those that
  * left the domain.  The reorder happens every step: the counting sort is
- * O(N) and the passes then stream through memory. */
+ * O(N) and the passes then stream through memory.  The boundary particles
+ * are (re)sampled when a collider changed. */
 static int neighbours_build(struct sph *s)
 {
     struct sph_particles *P = &s->P;
+    tanks_update(s);
+    if (any_periodic(s)) {
+        const int n = P->n;
+#pragma omp parallel for schedule(static)
+        for (int i = 0; i < n; i++)
+            grid_wrap_position(&s->grid, &P->x[i], &P->y[i], &P->z[i]);
+    }
     int inside = grid_build(&s->grid, P->x, P->y, P->z, P->n);
     if (inside < 0)
         return -1;
@@ -279,50 +313,47 @@ static int neighbours_build(struct sph *s)
     P->id = ids;
     s->removed_domain += P->n - inside;
     P->n = inside;
+    if (s->boundary_dirty && !s->walls) {
+        if (boundary_build(&s->B, s->col, s->ncol, &s->grid, &s->kern, s->prm.spacing,
+                           s->prm.rho0))
+            return -1;
+    }
+    s->boundary_dirty = 0;
     return 0;
 }
 
-/* ---- the passes (templated on dim by constant propagation) ------------------- */
+/* ---- the passes (templated on dim and periodicity by constant propagation) -- */
 
-/* The candidate neighbours of a particle at (xi, yi, zi): the particles of
- * the 3^d cells around it, as at most 9 runs [run[r][0], run[r][1]) of the
- * sorted arrays (cells x-1..x+1 are consecutive).  Brute force: one run of
- * everything. */
-static inline __attribute__((always_inline)) int candidate_runs(const struct sph *s,
-                                                                  const int dim, double xi,
-                                                                  double yi, double zi,
-                                                                  int run[25][2])
+/* The candidates of the particles of cell c: the 3^d cells around it as runs
+ * of the cell-ordered arrays (fluid: grid.cell_start; boundary:
+ * B.cell_start).  Brute force: one run of everything. */
+static inline int cell_runs(const struct sph *s, const int *cell_start, int nall, int c,
+                            int run[GRID_MAX_RUNS][2])
 {
     if (s->brute) {
         run[0][0] = 0;
-        run[0][1] = s->P.n;
+        run[0][1] = nall;
         return 1;
     }
-    const struct grid *g = &s->grid;
-    const int K = SPH_CELLS_PER_H; /* search +-K cells of side h/K */
-    double inv = 1.0 / g->cell;
-    int cx = (int)((xi - g->min[0]) * inv);
-    int cy = (int)((yi - g->min[1]) * inv);
-    int cz = dim == 3 ? (int)((zi - g->min[2]) * inv) : 0;
-    int X0 = cx - K > 0 ? cx - K : 0, X1 = cx + K < g->n[0] ? cx + K : g->n[0] - 1;
-    int y0 = cy - K > 0 ? cy - K : 0, y1 = cy + K < g->n[1] ? cy + K : g->n[1] - 1;
-    int z0 = 0, z1 = 0;
-    if (dim == 3) {
-        z0 = cz - K > 0 ? cz - K : 0;
-        z1 = cz + K < g->n[2] ? cz + K : g->n[2] - 1;
-    }
-    int nr = 0;
-    for (int Z = z0; Z <= z1; Z++)
-        for (int Y = y0; Y <= y1; Y++) {
-            int base = g->n[0] * (Y + g->n[1] * Z);
-            run[nr][0] = g->cell_start[base + X0];
-            run[nr][1] = g->cell_start[base + X1 + 1];
-            nr++;
-        }
-    return nr;
+    return grid_runs(&s->grid, cell_start, c, run);
 }
 
-/* ---- walls as fluid at rest -----------------------------------------------------
+/* The separation of two particles along the used axes, nearest image on
+ * periodic axes (per is a compile-time constant in the specialised passes). */
+#define SEPARATION(g, per, dim, xi, yi, zi, xj, yj, zj, dx, dy, dz)                               \
+    do {                                                                                          \
+        dx = (xi) - (xj);                                                                         \
+        dy = (yi) - (yj);                                                                         \
+        dz = (dim) == 3 ? (zi) - (zj) : 0.0;                                                      \
+        if (per) {                                                                                \
+            dx = grid_wrap(g, 0, dx);                                                             \
+            dy = grid_wrap(g, 1, dy);                                                             \
+            if ((dim) == 3)                                                                       \
+                dz = grid_wrap(g, 2, dz);                                                         \
+        }                                                                                         \
+    } while (0)
+
+/* ---- walls as fluid at rest (boundary = implicit) --------------------------------
  *
  * A particle near a collider misses the part of its kernel that lies beyond
  * the surface.  Without a correction its density is too low there, its
@@ -344,7 +375,12 @@ static inline __attribute__((always_inline)) int candidate_runs(const struct sph
  *     a_wall = -(2 p_i / (rho_i rho0)) grad rho_wall = -(2 p_i / rho_i) F'(d) n,
  * a push along the normal n for p_i > 0 (F' < 0).  It cancels the p_i grad(S)
  * part of the fluid's own sum (S = 1 - F, the cut Shepard sum), which would
- * otherwise pull a pressurised particle into the wall. */
+ * otherwise pull a pressurised particle into the wall.
+ *
+ * Each collider is corrected on its own from its nearest surface, which is
+ * exact on a flat face but not at corners and edges (a particle in a box
+ * corner misses the second face's share): boundary = particles is right
+ * there by construction and is the default; this model is kept to compare. */
 
 static void wall_table(struct sph *s)
 {
@@ -433,24 +469,35 @@ static inline void wall_pressure(const struct sph *s, double x, double y, double
     }
 }
 
-/* rho_i = sum_j m W_poly6(|x_i - x_j|), self included (Mueller eq. 3).
- * One particle; always inlined so that dim is a compile-time constant inside
- * the OpenMP-outlined loops. */
-static inline __attribute__((always_inline)) void density_one(struct sph *s, int i, const int dim)
+/* ---- density ------------------------------------------------------------------
+ *
+ * rho_i = sum_j m W_poly6(|x_i - x_j|)      (self included; Mueller eq. 3)
+ *       + sum_b psi_b W_poly6(|x_i - x_b|)  (boundary particles; Akinci eq. 6)
+ * or + rho0 F(phi) per collider with boundary = implicit. */
+
+/* One particle (the brute-force reference, and the fallback of a cell whose
+ * buffer could not grow).  Always inlined so that dim and per are
+ * compile-time constants inside the OpenMP-outlined loops. */
+static inline __attribute__((always_inline)) double density_one(struct sph *s, int i,
+                                                                 const int dim, const int per)
 {
     struct sph_particles *P = &s->P;
+    const struct grid *g = &s->grid;
+    const struct sph_boundary *B = &s->B;
     const double h2 = s->kern.h2;
     const double *x = P->x, *y = P->y, *z = P->z;
     const double xi = x[i], yi = y[i], zi = dim == 3 ? z[i] : 0.0;
-    double sum = 0;
+    const int c = s->brute ? 0 : g->cell_sorted[i];
+    double sum = 0, rmin2 = HUGE_VAL;
     int nb = 0;
     const int cap = s->nbcap;
     int *list = nb_list(s, i);
-    int run[25][2];
-    int nr = candidate_runs(s, dim, xi, yi, zi, run);
+    int run[GRID_MAX_RUNS][2];
+    int nr = cell_runs(s, g->cell_start, P->n, c, run);
     for (int r = 0; r < nr; r++)
         for (int j = run[r][0]; j < run[r][1]; j++) {
-            double dx = xi - x[j], dy = yi - y[j], dz = dim == 3 ? zi - z[j] : 0.0;
+            double dx, dy, dz;
+            SEPARATION(g, per, dim, xi, yi, zi, x[j], y[j], z[j], dx, dy, dz);
             double r2 = dx * dx + dy * dy + dz * dz;
             if (r2 < h2) {
                 double d = h2 - r2;
@@ -459,11 +506,35 @@ static inline __attribute__((always_inline)) void density_one(struct sph *s, int
                     if (nb < cap)
                         list[nb] = j;
                     nb++;
+                    rmin2 = r2 < rmin2 ? r2 : rmin2;
                 }
             }
         }
-    P->rho[i] = s->prm.mass * s->kern.c_poly6 * sum + wall_density(s, xi, yi, zi);
+    double bsum = 0;
+    int bnb = 0;
+    if (B->n) {
+        int *bl = bnb_list(s, i);
+        nr = cell_runs(s, B->cell_start, B->n, c, run);
+        for (int r = 0; r < nr; r++)
+            for (int j = run[r][0]; j < run[r][1]; j++) {
+                double dx, dy, dz;
+                SEPARATION(g, per, dim, xi, yi, zi, B->x[j], B->y[j], B->z[j], dx, dy, dz);
+                double r2 = dx * dx + dy * dy + dz * dz;
+                if (r2 < h2) {
+                    double d = h2 - r2;
+                    bsum += B->psi[j] * d * d * d;
+                    if (bnb < s->bnbcap)
+                        bl[bnb] = j;
+                    bnb++;
+                }
+            }
+    }
+    double wall = s->kern.c_poly6 * bsum + wall_density(s, xi, yi, zi);
+    P->rho[i] = s->prm.mass * s->kern.c_poly6 * sum + wall;
+    P->rho_wall[i] = wall;
     P->nnb[i] = nb;
+    P->bnb[i] = bnb;
+    return rmin2;
 }
 
 /* The density of the particles of one cell: the candidates of its 3^d cells
@@ -472,7 +543,7 @@ static inline __attribute__((always_inline)) void density_one(struct sph *s, int
  * The sums run over the same candidates in the same order as density_one,
  * so the two give bitwise the same result. */
 struct cand_buf {
-    double *x, *y, *z, *r2;
+    double *x, *y, *z, *r2, *w;
     int *j, *sel;
     int cap;
 };
@@ -484,7 +555,7 @@ static int cand_reserve(struct cand_buf *b, int need)
     int cap = b->cap ? b->cap : 256;
     while (cap < need)
         cap *= 2;
-    double **d[] = {&b->x, &b->y, &b->z, &b->r2};
+    double **d[] = {&b->x, &b->y, &b->z, &b->r2, &b->w};
     for (size_t k = 0; k < sizeof d / sizeof d[0]; k++) {
         double *p = realloc(*d[k], (size_t)cap * sizeof *p);
         if (!p)
@@ -502,16 +573,16 @@ static int cand_reserve(struct cand_buf *b, int need)
     return 0;
 }
 
-static inline __attribute__((always_inline)) int density_cell(struct sph *s, int c,
-                                                              struct cand_buf *b, const int dim)
+static void cand_free(struct cand_buf *b)
 {
-    const struct grid *g = &s->grid;
-    struct sph_particles *P = &s->P;
-    int p0 = g->cell_start[c], p1 = g->cell_start[c + 1];
-    if (p0 == p1)
-        return 0;
-    int run[25][2];
-    int nr = candidate_runs(s, dim, P->x[p0], P->y[p0], dim == 3 ? P->z[p0] : 0.0, run);
+    free(b->x), free(b->y), free(b->z), free(b->r2), free(b->w), free(b->j), free(b->sel);
+}
+
+/* Gather the candidates of runs into b (w: the boundary's psi, or NULL). */
+static inline __attribute__((always_inline)) int
+cand_gather(struct cand_buf *b, int run[GRID_MAX_RUNS][2], int nr, const double *x,
+            const double *y, const double *z, const double *w, const int dim)
+{
     int m = 0;
     for (int r = 0; r < nr; r++)
         m += run[r][1] - run[r][0];
@@ -520,48 +591,103 @@ static inline __attribute__((always_inline)) int density_cell(struct sph *s, int
     m = 0;
     for (int r = 0; r < nr; r++)
         for (int j = run[r][0]; j < run[r][1]; j++, m++) {
-            b->x[m] = P->x[j];
-            b->y[m] = P->y[j];
-            b->z[m] = dim == 3 ? P->z[j] : 0.0;
+            b->x[m] = x[j];
+            b->y[m] = y[j];
+            b->z[m] = dim == 3 ? z[j] : 0.0;
+            if (w)
+                b->w[m] = w[j];
             b->j[m] = j;
         }
-    const double h2 = s->kern.h2, f = s->prm.mass * s->kern.c_poly6;
-    const int cap = s->nbcap;
+    return m;
+}
+
+/* Squared distances from (xi, yi, zi) to the m candidates of b, then the
+ * branch-free selection of those inside the support (about one in eight: a
+ * branch there mispredicts often).  Returns the count selected. */
+static inline __attribute__((always_inline)) int
+cand_select(const struct grid *g, struct cand_buf *b, int m, double xi, double yi, double zi,
+            double h2, const int dim, const int per)
+{
     const double *bx = b->x, *by = b->y, *bz = b->z;
+    double *r2b = b->r2;
+    for (int k = 0; k < m; k++) {
+        double dx, dy, dz;
+        SEPARATION(g, per, dim, xi, yi, zi, bx[k], by[k], bz[k], dx, dy, dz);
+        r2b[k] = dx * dx + dy * dy + dz * dz;
+    }
+    int *sel = b->sel, ns = 0;
+    for (int k = 0; k < m; k++) {
+        sel[ns] = k;
+        ns += r2b[k] < h2;
+    }
+    return ns;
+}
+
+static inline __attribute__((always_inline)) int density_cell(struct sph *s, int c,
+                                                              struct cand_buf *fb,
+                                                              struct cand_buf *bb, const int dim,
+                                                              const int per, double *rmin2_out)
+{
+    const struct grid *g = &s->grid;
+    const struct sph_boundary *B = &s->B;
+    struct sph_particles *P = &s->P;
+    int p0 = g->cell_start[c], p1 = g->cell_start[c + 1];
+    if (p0 == p1)
+        return 0;
+    int run[GRID_MAX_RUNS][2];
+    int nr = grid_runs(g, g->cell_start, c, run);
+    int m = cand_gather(fb, run, nr, P->x, P->y, P->z, NULL, dim);
+    if (m < 0)
+        return -1;
+    int mb = 0;
+    if (B->n) {
+        nr = grid_runs(g, B->cell_start, c, run);
+        mb = cand_gather(bb, run, nr, B->x, B->y, B->z, B->psi, dim);
+        if (mb < 0)
+            return -1;
+    }
+    const double h2 = s->kern.h2, f = s->prm.mass * s->kern.c_poly6, c6 = s->kern.c_poly6;
+    const int cap = s->nbcap, bcap = s->bnbcap;
+    double rmin2 = *rmin2_out;
     for (int i = p0; i < p1; i++) {
         const double xi = P->x[i], yi = P->y[i], zi = dim == 3 ? P->z[i] : 0.0;
         int *list = nb_list(s, i);
         double sum = 0;
         int nb = 0;
-        /* Two phases: the distances of all candidates (a straight loop the
-         * compiler vectorises), then the few that are inside the support. */
-        double *r2b = b->r2;
-        for (int k = 0; k < m; k++) {
-            double dx = xi - bx[k], dy = yi - by[k], dz = dim == 3 ? zi - bz[k] : 0.0;
-            r2b[k] = dx * dx + dy * dy + dz * dz;
-        }
-        /* Branch-free selection of the candidates inside the support (about
-         * one in eight: a branch there mispredicts often), then the sums
-         * over the selected ones, in the same order. */
-        int *sel = b->sel, ns = 0;
-        for (int k = 0; k < m; k++) {
-            sel[ns] = k;
-            ns += r2b[k] < h2;
-        }
+        int ns = cand_select(g, fb, m, xi, yi, zi, h2, dim, per);
         for (int q = 0; q < ns; q++) {
-            int k = sel[q];
-            double d = h2 - r2b[k];
+            int k = fb->sel[q];
+            double r2 = fb->r2[k], d = h2 - r2;
             sum += d * d * d;
-            int j = b->j[k];
+            int j = fb->j[k];
             if (j != i) {
                 if (nb < cap)
                     list[nb] = j;
                 nb++;
+                rmin2 = r2 < rmin2 ? r2 : rmin2;
             }
         }
-        P->rho[i] = f * sum + wall_density(s, xi, yi, zi);
+        double bsum = 0;
+        int bnb = 0;
+        if (mb) {
+            int *bl = bnb_list(s, i);
+            int nsb = cand_select(g, bb, mb, xi, yi, zi, h2, dim, per);
+            for (int q = 0; q < nsb; q++) {
+                int k = bb->sel[q];
+                double d = h2 - bb->r2[k];
+                bsum += bb->w[k] * d * d * d;
+                if (bnb < bcap)
+                    bl[bnb] = bb->j[k];
+                bnb++;
+            }
+        }
+        double wall = c6 * bsum + wall_density(s, xi, yi, zi);
+        P->rho[i] = f * sum + wall;
+        P->rho_wall[i] = wall;
         P->nnb[i] = nb;
+        P->bnb[i] = bnb;
     }
+    *rmin2_out = rmin2;
     return 0;
 }
 
@@ -575,57 +701,63 @@ static inline __attribute__((always_inline)) int density_cell(struct sph *s, int
 #define SPH_CLONES
 #endif
 
-SPH_CLONES static int density_cell3(struct sph *s, int c, struct cand_buf *b)
-{
-    return density_cell(s, c, b, 3);
-}
+#define DENSITY_VARIANT(name, DIM, PER)                                                           \
+    SPH_CLONES static int name(struct sph *s, int c, struct cand_buf *fb, struct cand_buf *bb,    \
+                               double *rmin2)                                                     \
+    {                                                                                             \
+        return density_cell(s, c, fb, bb, DIM, PER, rmin2);                                       \
+    }
+DENSITY_VARIANT(density_cell2, 2, 0)
+DENSITY_VARIANT(density_cell3, 3, 0)
+DENSITY_VARIANT(density_cell2p, 2, 1)
+DENSITY_VARIANT(density_cell3p, 3, 1)
 
-SPH_CLONES static int density_cell2(struct sph *s, int c, struct cand_buf *b)
+static double density_one_any(struct sph *s, int i)
 {
-    return density_cell(s, c, b, 2);
+    int per = any_periodic(s);
+    if (s->prm.dim == 3)
+        return per ? density_one(s, i, 3, 1) : density_one(s, i, 3, 0);
+    return per ? density_one(s, i, 2, 1) : density_one(s, i, 2, 0);
 }
 
 static void density_pass(struct sph *s)
 {
     const int n = s->P.n;
+    double rmin2 = HUGE_VAL;
     if (s->brute) {
-        if (s->prm.dim == 3) {
-#pragma omp parallel for schedule(static)
-            for (int i = 0; i < n; i++)
-                density_one(s, i, 3);
-        } else {
-#pragma omp parallel for schedule(static)
-            for (int i = 0; i < n; i++)
-                density_one(s, i, 2);
+#pragma omp parallel for schedule(static) reduction(min : rmin2)
+        for (int i = 0; i < n; i++) {
+            double r = density_one_any(s, i);
+            rmin2 = r < rmin2 ? r : rmin2;
         }
-        return;
-    }
-    const int ncells = (int)s->grid.ncells, dim = s->prm.dim;
-    int failed = 0;
-#pragma omp parallel reduction(| : failed)
-    {
-        struct cand_buf b = {NULL, NULL, NULL, NULL, NULL, NULL, 0};
+    } else {
+        const int ncells = (int)s->grid.ncells, dim = s->prm.dim, per = any_periodic(s);
+        int (*cell)(struct sph *, int, struct cand_buf *, struct cand_buf *, double *) =
+            dim == 3 ? (per ? density_cell3p : density_cell3)
+                     : (per ? density_cell2p : density_cell2);
+#pragma omp parallel reduction(min : rmin2)
+        {
+            struct cand_buf fb = {0}, bb = {0};
 #pragma omp for schedule(dynamic, 64)
-        for (int c = 0; c < ncells; c++) {
-            int rc = dim == 3 ? density_cell3(s, c, &b) : density_cell2(s, c, &b);
-            if (rc) {
-                /* out of memory for the buffer: this cell particle by particle */
-                failed = 1;
-                for (int i = s->grid.cell_start[c]; i < s->grid.cell_start[c + 1]; i++) {
-                    if (dim == 3)
-                        density_one(s, i, 3);
-                    else
-                        density_one(s, i, 2);
+            for (int c = 0; c < ncells; c++) {
+                if (cell(s, c, &fb, &bb, &rmin2)) {
+                    /* out of memory for the buffers: this cell particle by particle */
+                    for (int i = s->grid.cell_start[c]; i < s->grid.cell_start[c + 1]; i++) {
+                        double r = density_one_any(s, i);
+                        rmin2 = r < rmin2 ? r : rmin2;
+                    }
                 }
             }
+            cand_free(&fb);
+            cand_free(&bb);
         }
-        free(b.x), free(b.y), free(b.z), free(b.r2), free(b.j), free(b.sel);
     }
-    (void)failed;
+    double r = sqrt(rmin2);
+    s->min_pair_distance = r < s->min_pair_distance ? r : s->min_pair_distance;
 }
 
 /* Equation of state: gas p = k (rho - rho0) (Mueller eq. 12) or Tait
- * p = B ((rho/rho0)^7 - 1). */
+ * p = B ((rho/rho0)^7 - 1), plus the background pressure. */
 static void pressure_pass(struct sph *s)
 {
     struct sph_particles *P = &s->P;
@@ -640,6 +772,7 @@ static void pressure_pass(struct sph *s)
             double r = P->rho[i] / q->rho0, r2 = r * r, r4 = r2 * r2;
             p = q->tait_B * (r4 * r2 * r - 1.0);
         }
+        p += q->p_background;
         if (q->clamp_negative && p < 0)
             p = 0;
         P->p[i] = p;
@@ -663,11 +796,30 @@ static void pressure_pass(struct sph *s)
  * half the pressure force, so a column would settle at twice the
  * hydrostatic pressure rho0 g H.  Dropping the 1/2 keeps the pair term
  * symmetric and makes p = k (rho - rho0) the mechanical pressure (it is
- * Mueller's form with k doubled); test_hydrostatic_column checks it. */
+ * Mueller's form with k doubled); test_hydrostatic_column checks it.
+ *
+ * Boundary particles b enter the same sums as fluid particles of mass psi_b
+ * at rest (Akinci et al. 2012, eq. 10, written in our symmetric form):
+ *   a_i += -sum_b psi_b (p_i + p_b) / (rho_i rho0) grad W_poly6
+ *          + f_b mu sum_b psi_b (0 - v_i) / (rho_i rho0) lap W_visc
+ * with the wall pressure extrapolated hydrostatically from the particle,
+ * p_b = p_i + rho_i g . (x_b - x_i) (Adami, Hu and Adams, "A generalized wall
+ * boundary condition for smoothed particle hydrodynamics", JCP 231, 2012,
+ * eq. 27 for a wall at rest), and the gradient of the kernel the walls'
+ * density uses (poly6), so that the wall pushes with the gradient of the
+ * density it adds, as the implicit walls do with F'(d).  Measured on the 2D
+ * column of test_hydrostatic_column (slope of p(depth) against rho0 g):
+ * spiky with Akinci's mirror p_b = p_i +42%, spiky with the hydrostatic p_b
+ * +22%, poly6 with the mirror +12%, poly6 with the hydrostatic p_b +0.7%.
+ * The mirror leaves the particles next to a floor without the part of the
+ * pressure gradient that the wall's side of their kernel carries.
+ * f_b is the collider's friction: 0 a free-slip wall, 1 a no-slip wall with
+ * the fluid's own viscosity. */
 static inline __attribute__((always_inline)) double force_one(struct sph *s, int i,
-                                                               const int dim)
+                                                               const int dim, const int per)
 {
     struct sph_particles *P = &s->P;
+    const struct grid *g = &s->grid;
     const struct kernel *k = &s->kern;
     const struct sph_params *q = &s->prm;
     const double m = q->mass, h = k->h, h2 = k->h2, mu = q->mu, alpha = q->alpha, c = q->c;
@@ -680,12 +832,13 @@ static inline __attribute__((always_inline)) double force_one(struct sph *s, int
     double fx = 0, fy = 0, fz = 0; /* pressure + artificial viscosity, per unit rho_i */
     double gx = 0, gy = 0, gz = 0; /* viscosity sum */
     double sx = 0, sy = 0, sz = 0; /* XSPH sum */
+    const int cell = s->brute ? 0 : g->cell_sorted[i];
     /* The neighbours found by the density pass, in the same (cell) order; a
      * particle whose list overflowed scans its cells again. */
     const int nnb = P->nnb[i], listed = nnb <= s->nbcap;
     const int *list = nb_list(s, i);
-    int run[25][2];
-    int nr = listed ? 1 : candidate_runs(s, dim, xi, yi, zi, run);
+    int run[GRID_MAX_RUNS][2];
+    int nr = listed ? 1 : cell_runs(s, g->cell_start, P->n, cell, run);
     if (listed) {
         run[0][0] = 0;
         run[0][1] = nnb;
@@ -693,7 +846,8 @@ static inline __attribute__((always_inline)) double force_one(struct sph *s, int
     for (int rr = 0; rr < nr; rr++)
         for (int jj = run[rr][0]; jj < run[rr][1]; jj++) {
             const int j = listed ? list[jj] : jj;
-            double dx = xi - x[j], dy = yi - y[j], dz = dim == 3 ? zi - z[j] : 0.0;
+            double dx, dy, dz;
+            SEPARATION(g, per, dim, xi, yi, zi, x[j], y[j], z[j], dx, dy, dz);
             double r2 = dx * dx + dy * dy + dz * dz;
             if (!(r2 < h2) || j == i)
                 continue;
@@ -728,12 +882,50 @@ static inline __attribute__((always_inline)) double force_one(struct sph *s, int
                 sz += dvz * w;
             }
         }
+    /* boundary particles */
+    double bpx = 0, bpy = 0, bpz = 0; /* sum psi_b (p_i + p_b) grad W */
+    const int clamp = q->clamp_negative;
+    double bvx = 0, bvy = 0, bvz = 0; /* sum f_b psi_b lap W (0 - v_i) */
+    const struct sph_boundary *B = &s->B;
+    if (B->n && P->bnb[i]) {
+        const int bn = P->bnb[i], blisted = bn <= s->bnbcap;
+        const int *bl = bnb_list(s, i);
+        nr = blisted ? 1 : cell_runs(s, B->cell_start, B->n, cell, run);
+        if (blisted) {
+            run[0][0] = 0;
+            run[0][1] = bn;
+        }
+        for (int rr = 0; rr < nr; rr++)
+            for (int jj = run[rr][0]; jj < run[rr][1]; jj++) {
+                const int b = blisted ? bl[jj] : jj;
+                double dx, dy, dz;
+                SEPARATION(g, per, dim, xi, yi, zi, B->x[b], B->y[b], B->z[b], dx, dy, dz);
+                double r2 = dx * dx + dy * dy + dz * dz;
+                if (!(r2 < h2))
+                    continue;
+                double r = sqrt(r2), hr = h - r, psi = B->psi[b];
+                double dd = h2 - r2;
+                double gw = -6.0 * k->c_poly6 * dd * dd; /* grad W_poly6 = gw (x_i - x_b) */
+                /* p_b = p_i + rho_i g . (x_b - x_i), clamped like p */
+                double pb = pi - rhoi * (q->g[0] * dx + q->g[1] * dy + q->g[2] * dz);
+                pb = clamp && pb < 0 ? 0.0 : pb;
+                double cb = psi * (pi + pb) * gw;
+                bpx += cb * dx;
+                bpy += cb * dy;
+                bpz += cb * dz;
+                double lap = B->friction[b] * psi * k->c_visc * hr;
+                bvx -= vxi * lap;
+                bvy -= vyi * lap;
+                bvz -= vzi * lap;
+            }
+    }
+    const double bp = -irhoi / q->rho0, bv = mu * irhoi / q->rho0;
     double vfac = mu * m * irhoi;
     double wall[3] = {0, 0, 0};
     wall_pressure(s, xi, yi, zi, pi * irhoi, wall);
-    double ax = fx + vfac * gx + wall[0] + q->g[0];
-    double ay = fy + vfac * gy + wall[1] + q->g[1];
-    double az = dim == 3 ? fz + vfac * gz + wall[2] + q->g[2] : 0.0;
+    double ax = fx + vfac * gx + bp * bpx + bv * bvx + wall[0] + q->g[0];
+    double ay = fy + vfac * gy + bp * bpy + bv * bvy + wall[1] + q->g[1];
+    double az = dim == 3 ? fz + vfac * gz + bp * bpz + bv * bvz + wall[2] + q->g[2] : 0.0;
     P->ax[i] = ax;
     P->ay[i] = ay;
     P->az[i] = az;
@@ -745,32 +937,26 @@ static inline __attribute__((always_inline)) double force_one(struct sph *s, int
     return ax * ax + ay * ay + az * az;
 }
 
-SPH_CLONES static double force_one3(struct sph *s, int i)
-{
-    return force_one(s, i, 3);
-}
-
-SPH_CLONES static double force_one2(struct sph *s, int i)
-{
-    return force_one(s, i, 2);
-}
+#define FORCE_VARIANT(name, DIM, PER)                                                             \
+    SPH_CLONES static double name(struct sph *s, int i)                                           \
+    {                                                                                             \
+        return force_one(s, i, DIM, PER);                                                         \
+    }
+FORCE_VARIANT(force_one2, 2, 0)
+FORCE_VARIANT(force_one3, 3, 0)
+FORCE_VARIANT(force_one2p, 2, 1)
+FORCE_VARIANT(force_one3p, 3, 1)
 
 static void force_pass(struct sph *s)
 {
-    const int n = s->P.n;
+    const int n = s->P.n, per = any_periodic(s);
+    double (*one)(struct sph *, int) = s->prm.dim == 3 ? (per ? force_one3p : force_one3)
+                                                       : (per ? force_one2p : force_one2);
     double amax = 0;
-    if (s->prm.dim == 3) {
 #pragma omp parallel for schedule(static) reduction(max : amax)
-        for (int i = 0; i < n; i++) {
-            double a2 = force_one3(s, i);
-            amax = a2 > amax ? a2 : amax;
-        }
-    } else {
-#pragma omp parallel for schedule(static) reduction(max : amax)
-        for (int i = 0; i < n; i++) {
-            double a2 = force_one2(s, i);
-            amax = a2 > amax ? a2 : amax;
-        }
+    for (int i = 0; i < n; i++) {
+        double a2 = one(s, i);
+        amax = a2 > amax ? a2 : amax;
     }
     s->a_max = sqrt(amax);
 }
@@ -800,10 +986,10 @@ static void collide(struct sph *s)
 {
     struct sph_particles *P = &s->P;
     const int n = P->n;
-    const double r = s->prm.radius;
-    for (int c = 0; c < s->ncol; c++)
-        if (s->col[c].shape == SHAPE_TANK)
-            s->col[c].open = s->t >= s->open_at;
+    /* With boundary particles the walls' pressure keeps the fluid about a
+     * spacing away; the guard acts only on a particle that got through to
+     * within a quarter spacing (it would otherwise pin the first layer). */
+    const double r = s->walls ? s->prm.radius : SPH_GUARD_FRACTION * s->prm.spacing;
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < n; i++) {
         double x[3] = {P->x[i], P->y[i], P->z[i]}, v[3] = {P->vx[i], P->vy[i], P->vz[i]};
@@ -844,6 +1030,7 @@ static void sinks(struct sph *s)
             P->vx[w] = P->vx[i], P->vy[w] = P->vy[i], P->vz[w] = P->vz[i];
             P->ax[w] = P->ax[i], P->ay[w] = P->ay[i], P->az[w] = P->az[i];
             P->rho[w] = P->rho[i], P->p[w] = P->p[i], P->nnb[w] = P->nnb[i], P->id[w] = P->id[i];
+            P->bnb[w] = P->bnb[i], P->rho_wall[w] = P->rho_wall[i];
         }
         w++;
     }
@@ -1026,7 +1213,10 @@ void sph_stats(const struct sph *s, const double *probe_lo, const double *probe_
         v2max = fmax(v2max, v2);
         st->front_x = fmax(st->front_x, P->x[i]);
         nb += P->nnb[i];
-        if (P->nnb[i] >= full) {
+        /* full support: its fluid neighbours plus the share of the kernel
+         * the walls cover (rho_wall / rho0 of a lattice's neighbours), so
+         * that particles at walls, corners and edges count too */
+        if (P->nnb[i] + s->lattice_neighbours * P->rho_wall[i] / rho0 >= full) {
             double e = fabs(P->rho[i] - rho0) / rho0;
             st->density_error_max = fmax(st->density_error_max, e);
             err_sum += e;
@@ -1046,89 +1236,22 @@ void sph_stats(const struct sph *s, const double *probe_lo, const double *probe_
     if (P->n == 0)
         st->front_x = NAN;
     st->level = probe_lo ? lo[1] + in_probe * (m / rho0) / area : NAN;
+    st->min_pair_distance = s->min_pair_distance;
 }
 
-/* ---- from a scene ------------------------------------------------------------ */
-
-struct sph *sph_create_from_scene(const struct scene *sc, char *err, size_t cap)
+void sph_filter(struct sph *s, int (*keep)(const struct sph *, const double x[3]))
 {
-    struct sph_params prm;
-    sph_params_from_scene(&prm, sc);
-    int dim = prm.dim;
-    double lo[3], hi[3];
-    if (sc->domain.present) {
-        memcpy(lo, sc->domain.min, sizeof lo);
-        memcpy(hi, sc->domain.max, sizeof hi);
-    } else {
-        /* The bounds of everything finite, with a margin of 2 h. */
-        for (int d = 0; d < 3; d++) {
-            lo[d] = HUGE_VAL;
-            hi[d] = -HUGE_VAL;
-        }
-        struct collider c;
-        for (int i = 0; i < sc->ncolliders; i++) {
-            double a[3], b[3];
-            collider_from_scene(&c, &sc->colliders[i], dim);
-            if (!collider_bounds(&c, a, b))
-                continue;
-            for (int d = 0; d < dim; d++) {
-                lo[d] = fmin(lo[d], a[d]);
-                hi[d] = fmax(hi[d], b[d]);
-            }
-        }
-        for (int i = 0; i < sc->nblocks + sc->nsinks; i++) {
-            const double *a = i < sc->nblocks ? sc->blocks[i].min : sc->sinks[i - sc->nblocks].min;
-            const double *b = i < sc->nblocks ? sc->blocks[i].max : sc->sinks[i - sc->nblocks].max;
-            for (int d = 0; d < dim; d++) {
-                lo[d] = fmin(lo[d], a[d]);
-                hi[d] = fmax(hi[d], b[d]);
-            }
-        }
-        for (int d = 0; d < dim; d++) {
-            lo[d] -= 2 * prm.h;
-            hi[d] += 2 * prm.h;
-        }
-    }
-    struct sph *s = sph_create(&prm, lo, hi, err, cap);
-    if (!s)
-        return NULL;
-    for (int i = 0; i < sc->ncolliders; i++) {
-        struct collider c;
-        collider_from_scene(&c, &sc->colliders[i], dim);
-        sph_add_collider(s, &c);
-    }
-    for (int i = 0; i < sc->nsinks && i < SPH_MAX_SINKS; i++) {
-        memcpy(s->sink_lo[i], sc->sinks[i].min, sizeof s->sink_lo[i]);
-        memcpy(s->sink_hi[i], sc->sinks[i].max, sizeof s->sink_hi[i]);
-        s->nsinks++;
-    }
-    s->open_at = sc->tank.open_at;
-    for (int i = 0; i < sc->nblocks; i++)
-        if (sph_add_block(s, sc->blocks[i].min, sc->blocks[i].max, sc->blocks[i].velocity) < 0) {
-            snprintf(err, cap, "out of memory filling block %d", i + 1);
-            sph_destroy(s);
-            return NULL;
-        }
-    /* Lattice points inside a solid collider are not fluid. */
     struct sph_particles *P = &s->P;
     int w = 0;
     for (int i = 0; i < P->n; i++) {
         double x[3] = {P->x[i], P->y[i], P->z[i]};
-        int ok = 1;
-        for (int c = 0; c < s->ncol && ok; c++)
-            ok = collider_phi(&s->col[c], x) > 0;
-        if (ok) {
-            P->x[w] = P->x[i], P->y[w] = P->y[i], P->z[w] = P->z[i];
-            P->vx[w] = P->vx[i], P->vy[w] = P->vy[i], P->vz[w] = P->vz[i];
-            P->id[w] = w;
-            w++;
-        }
+        if (!keep(s, x))
+            continue;
+        P->x[w] = P->x[i], P->y[w] = P->y[i], P->z[w] = P->z[i];
+        P->vx[w] = P->vx[i], P->vy[w] = P->vy[i], P->vz[w] = P->vz[i];
+        P->id[w] = w;
+        w++;
     }
     P->n = w;
-    if (P->n == 0) {
-        snprintf(err, cap, "no fluid: every [block] lattice point is inside a collider");
-        sph_destroy(s);
-        return NULL;
-    }
-    return s;
 }
+

@@ -27,6 +27,7 @@
 #include "fluid/scene.h"
 #include "fluid/sph.h"
 #include "fluid/sph_film.h"
+#include "fluid/sph_scene.h"
 #include "fluid/sph_tank.h"
 #include "fluid/tower.h"
 #include "fluid/util.h"
@@ -41,6 +42,182 @@ static const char *const sph_columns[C_NCOLS] = {
     "t", "dt", "steps", "kinetic_energy", "density_error_max", "density_error_mean", "v_max",
     "front_x", "level", "outflow_volume", "particles", "removed", "tank_volume", "q",
     "h_torricelli", "q_torricelli", "jet_x"};
+
+/* ---- scene -> solver ------------------------------------------------------- */
+
+static double vlen3(const double v[3])
+{
+    return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+}
+
+void collider_from_scene(struct collider *c, const struct scene_collider *s, int dim)
+{
+    memset(c, 0, sizeof *c);
+    c->shape = s->shape;
+    c->inside = s->inside;
+    c->dim = dim;
+    c->e = s->restitution;
+    c->friction = s->friction;
+    for (int d = 0; d < 3; d++) {
+        c->lo[d] = s->min[d];
+        c->hi[d] = s->max[d];
+        c->c[d] = s->center[d];
+    }
+    c->radius = s->radius;
+    c->height = s->height;
+    if (s->shape == SHAPE_PLANE) {
+        double l = 0;
+        for (int d = 0; d < dim; d++)
+            l += s->normal[d] * s->normal[d];
+        l = sqrt(l);
+        for (int d = 0; d < dim; d++) {
+            c->n[d] = s->normal[d] / l;
+            c->d += c->n[d] * s->point[d];
+        }
+    }
+    if (s->shape == SHAPE_TANK) {
+        c->inside = 1;
+        c->wall = s->wall_thickness;
+        c->orifice_r = 0.5 * s->orifice_diameter;
+        c->orifice_y = s->min[1] + s->orifice_height;
+        c->orifice_axis = (s->orifice_wall == WALL_PX || s->orifice_wall == WALL_NX) ? 0 : 2;
+        c->orifice_side = (s->orifice_wall == WALL_PX || s->orifice_wall == WALL_PZ) ? 1 : -1;
+        c->open = 1;
+    }
+}
+
+
+void sph_params_from_scene(struct sph_params *p, const struct scene *sc)
+{
+    const struct scene_fluid *f = &sc->fluid;
+    memset(p, 0, sizeof *p);
+    p->dim = sc->scene.dim;
+    p->spacing = f->particle_spacing;
+    p->h = f->kernel_radius;
+    p->rho0 = f->rest_density;
+    p->eos = f->eos;
+    p->k = f->gas_stiffness;
+    p->c = f->eos == EOS_GAS ? sqrt(f->gas_stiffness) : f->sound_speed;
+    p->tait_B = f->rest_density * f->sound_speed * f->sound_speed / SPH_TAIT_GAMMA;
+    p->clamp_negative = f->clamp_negative_pressure;
+    p->mu = f->viscosity;
+    p->alpha = f->artificial_viscosity;
+    p->xsph = f->xsph;
+    for (int d = 0; d < 3; d++)
+        p->g[d] = d < p->dim ? sc->scene.gravity[d] : 0;
+    p->dt_fixed = f->dt;
+    p->cfl = f->cfl;
+    p->max_speed = f->max_speed;
+    p->radius = 0.5 * f->particle_spacing;
+    p->mass = sph_lattice_mass(p->dim, p->spacing, p->h, p->rho0, NULL);
+    p->boundary = f->boundary;
+    p->p_background = f->background_pressure;
+    for (int d = 0; d < 3; d++)
+        p->periodic[d] = sc->domain.present && d < p->dim && (sc->domain.periodic >> d & 1);
+}
+
+
+/* Lattice points inside a solid collider are not fluid. */
+static int outside_solids(const struct sph *s, const double x[3])
+{
+    for (int c = 0; c < s->ncol; c++)
+        if (!(collider_phi(&s->col[c], x) > 0))
+            return 0;
+    return 1;
+}
+
+/* The Taylor-Green vortex of amplitude U with one period L over the block
+ * (Taylor and Green, Proc. R. Soc. A 158, 1937), k = 2 pi / L:
+ *   u = -U cos(k x') sin(k y'),  v = U sin(k x') cos(k y'),
+ * x' = x - block min.  It is divergence-free; its kinetic energy decays as
+ * exp(-2 nu k^2 t (1 + 1)) = exp(-16 pi^2 nu t / L^2) for a square block. */
+static void add_taylor_green(struct sph *s, int first, const struct scene_block *b)
+{
+    double U = b->taylor_green;
+    double kx = 2 * M_PI / (b->max[0] - b->min[0]), ky = 2 * M_PI / (b->max[1] - b->min[1]);
+    for (int i = first; i < s->P.n; i++) {
+        double x = s->P.x[i] - b->min[0], y = s->P.y[i] - b->min[1];
+        s->P.vx[i] += -U * cos(kx * x) * sin(ky * y);
+        s->P.vy[i] += U * sin(kx * x) * cos(ky * y);
+        s->v_max = fmax(s->v_max, U + vlen3(b->velocity));
+    }
+}
+
+struct sph *sph_create_from_scene(const struct scene *sc, char *err, size_t cap)
+{
+    struct sph_params prm;
+    sph_params_from_scene(&prm, sc);
+    int dim = prm.dim;
+    double lo[3], hi[3];
+    if (sc->domain.present) {
+        memcpy(lo, sc->domain.min, sizeof lo);
+        memcpy(hi, sc->domain.max, sizeof hi);
+    } else {
+        /* The bounds of everything finite, with a margin of 2 h. */
+        for (int d = 0; d < 3; d++) {
+            lo[d] = HUGE_VAL;
+            hi[d] = -HUGE_VAL;
+        }
+        struct collider c;
+        for (int i = 0; i < sc->ncolliders; i++) {
+            double a[3], b[3];
+            collider_from_scene(&c, &sc->colliders[i], dim);
+            if (!collider_bounds(&c, a, b))
+                continue;
+            for (int d = 0; d < dim; d++) {
+                lo[d] = fmin(lo[d], a[d]);
+                hi[d] = fmax(hi[d], b[d]);
+            }
+        }
+        for (int i = 0; i < sc->nblocks + sc->nsinks; i++) {
+            const double *a = i < sc->nblocks ? sc->blocks[i].min : sc->sinks[i - sc->nblocks].min;
+            const double *b = i < sc->nblocks ? sc->blocks[i].max : sc->sinks[i - sc->nblocks].max;
+            for (int d = 0; d < dim; d++) {
+                lo[d] = fmin(lo[d], a[d]);
+                hi[d] = fmax(hi[d], b[d]);
+            }
+        }
+        for (int d = 0; d < dim; d++) {
+            lo[d] -= 2 * prm.h;
+            hi[d] += 2 * prm.h;
+        }
+    }
+    struct sph *s = sph_create(&prm, lo, hi, err, cap);
+    if (!s)
+        return NULL;
+    for (int i = 0; i < sc->ncolliders; i++) {
+        struct collider c;
+        collider_from_scene(&c, &sc->colliders[i], dim);
+        sph_add_collider(s, &c);
+    }
+    for (int i = 0; i < sc->nsinks && i < SPH_MAX_SINKS; i++) {
+        memcpy(s->sink_lo[i], sc->sinks[i].min, sizeof s->sink_lo[i]);
+        memcpy(s->sink_hi[i], sc->sinks[i].max, sizeof s->sink_hi[i]);
+        s->nsinks++;
+    }
+    s->open_at = sc->tank.open_at;
+    for (int i = 0; i < sc->nblocks; i++) {
+        const struct scene_block *b = &sc->blocks[i];
+        int first = s->P.n;
+        if (sph_add_block(s, b->min, b->max, b->velocity) < 0) {
+            snprintf(err, cap, "out of memory filling block %d", i + 1);
+            sph_destroy(s);
+            return NULL;
+        }
+        if (b->taylor_green > 0)
+            add_taylor_green(s, first, b);
+    }
+    /* Lattice points inside a solid collider are not fluid. */
+    sph_filter(s, outside_solids);
+    if (s->P.n == 0) {
+        snprintf(err, cap, "no fluid: every [block] lattice point is inside a collider");
+        sph_destroy(s);
+        return NULL;
+    }
+    return s;
+}
+
+/* ---- the scene kind --------------------------------------------------------- */
 
 struct sph_scene {
     const struct scene *sc;

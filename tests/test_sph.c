@@ -13,6 +13,7 @@
 #include "fluid/kernels.h"
 #include "fluid/scene.h"
 #include "fluid/sph.h"
+#include "fluid/sph_scene.h"
 
 /* Simpson on [0, h] of f(r) * (2 pi r | 4 pi r^2). */
 static double radial_integral(const struct kernel *k, double (*f)(const struct kernel *, double))
@@ -109,6 +110,12 @@ static void test_lattice_mass(void **state)
     }
 }
 
+static int cmp_int_test(const void *a, const void *b)
+{
+    int x = *(const int *)a, y = *(const int *)b;
+    return (x > y) - (x < y);
+}
+
 static unsigned lcg(unsigned *st)
 {
     *st = *st * 1664525u + 1013904223u;
@@ -121,7 +128,7 @@ static void test_grid_equals_brute(void **state)
     for (int dim = 2; dim <= 3; dim++) {
         double lo[3] = {0, 0, 0}, hi[3] = {1, 0.6, 0.8}, h = 0.1;
         struct grid g;
-        assert_int_equal(grid_init(&g, dim, lo, hi, h), 0);
+        assert_int_equal(grid_init(&g, dim, lo, hi, h, NULL), 0);
         int n = 1500;
         double *x = malloc(n * sizeof *x), *y = malloc(n * sizeof *y), *z = malloc(n * sizeof *z);
         unsigned st = 12345u + (unsigned)dim;
@@ -145,7 +152,7 @@ static void test_grid_equals_brute(void **state)
         long total = 0;
         for (int i = 0; i < n; i++) {
             int na = grid_neighbours(&g, x, y, z, n, i, h, a, 2000);
-            int nb = grid_neighbours_brute(dim, x, y, z, n, i, h, b, 2000);
+            int nb = grid_neighbours_brute(dim, NULL, x, y, z, n, i, h, b, 2000);
             assert_int_equal(na, nb);
             for (int k = 0; k < na; k++)
                 assert_int_equal(a[k], b[k]);
@@ -161,6 +168,89 @@ static void test_grid_equals_brute(void **state)
         free(x), free(y), free(z);
         grid_free(&g);
     }
+}
+
+/* Particles on the cell faces of grids of several cell sizes: the
+ * neighbour lists and densities of the path sph_step runs (grid, cell
+ * order) equal brute force over every pair.  Positions are written as
+ * k * cell and as the doubles just below and above, where a cell index
+ * computed as (x - min) / cell and as (x - min) * (1 / cell) can differ. */
+static void test_cell_faces(void **state)
+{
+    (void)state;
+    const double cells[] = {0.04, 0.1, 1.0 / 3.0};
+    for (int dim = 2; dim <= 3; dim++)
+        for (size_t c = 0; c < sizeof cells / sizeof cells[0]; c++) {
+            double h = cells[c];
+            struct sph_params p = {0};
+            p.dim = dim;
+            p.spacing = h / 4; /* only sizes the neighbour lists here */
+            p.h = h;
+            p.rho0 = 1000;
+            p.k = 100;
+            p.c = 10;
+            p.cfl = 0.4;
+            p.dt_fixed = NAN;
+            p.max_speed = NAN;
+            p.radius = h / 4;
+            p.mass = 1;
+            double lo[3] = {0, 0, 0}, hi[3] = {8 * h, 8 * h, 8 * h};
+            char err[256];
+            struct sph *s[2];
+            unsigned st = 99u + (unsigned)(10 * dim + c);
+            for (int v = 0; v < 2; v++) {
+                s[v] = sph_create(&p, lo, hi, err, sizeof err);
+                assert_non_null(s[v]);
+                s[v]->brute = v;
+            }
+            for (int k = 0; k < (dim == 2 ? 150 : 600); k++) {
+                double x[3], vel[3] = {0, 0, 0};
+                for (int d = 0; d < 3; d++) {
+                    int cell = 1 + (int)(lcg(&st) % 6);
+                    double face = cell * h; /* on a face: k * cell */
+                    unsigned r = lcg(&st) % 4;
+                    x[d] = r == 0 ? face : r == 1 ? nextafter(face, 0) : r == 2 ? nextafter(face, 1e9)
+                                                                      : face + (lcg(&st) % 1000) * 1e-3 * h;
+                }
+                for (int v = 0; v < 2; v++)
+                    assert_int_equal(sph_add_particle(s[v], x, vel), 0);
+            }
+            for (int v = 0; v < 2; v++)
+                assert_int_equal(sph_update_density(s[v]), 0);
+            struct sph *g = s[0], *b = s[1];
+            assert_int_equal(g->P.n, b->P.n);
+            /* map stable ids to the brute-force (insertion) order */
+            int n = g->P.n, *where = malloc((size_t)n * sizeof *where);
+            for (int i = 0; i < n; i++)
+                where[b->P.id[i]] = i;
+            int *ref = malloc((size_t)n * sizeof *ref), *got = malloc((size_t)n * sizeof *got);
+            long pairs = 0;
+            for (int i = 0; i < n; i++) {
+                int bi = where[g->P.id[i]];
+                int nr = grid_neighbours_brute(dim, g->grid.period, b->P.x, b->P.y, b->P.z, n, bi, h, ref, n);
+                int ng = g->P.nnb[i];
+                assert_true(ng <= g->nbcap);
+                const int *list = g->nbl + (size_t)i * (size_t)g->nbcap;
+                for (int k = 0; k < ng; k++)
+                    got[k] = where[g->P.id[list[k]]];
+                qsort(got, (size_t)ng, sizeof *got, cmp_int_test);
+                if (ng != nr) {
+                    print_error("dim %d cell %g: particle %d (%.17g %.17g %.17g) has %d "
+                                "neighbours, brute force %d\n",
+                                dim, h, g->P.id[i], g->P.x[i], g->P.y[i], g->P.z[i], ng, nr);
+                    fail();
+                }
+                for (int k = 0; k < nr; k++)
+                    assert_int_equal(got[k], ref[k]);
+                /* same terms, another order: round-off only */
+                assert_double_equal(g->P.rho[i], b->P.rho[bi], 1e-12 * b->P.rho[bi]);
+                pairs += nr;
+            }
+            assert_true(pairs > 2 * n); /* not vacuous */
+            free(where), free(ref), free(got);
+            sph_destroy(g);
+            sph_destroy(b);
+        }
 }
 
 /* A simulation with no gravity over a large domain. */
@@ -447,7 +537,10 @@ static void test_tank_orifice(void **state)
     snprintf(text, sizeof text, tank_scene, "10");
     struct sph *s = scene_sim(text, &sc);
     int n0 = s->P.n;
-    assert_int_equal(sph_advance(s, 0.3, err, sizeof err), 0);
+    int rc = sph_advance(s, 0.3, err, sizeof err);
+    if (rc)
+        print_error("%s\n", err);
+    assert_int_equal(rc, 0);
     for (int i = 0; i < s->P.n; i++)
         if (!(s->P.x[i] < 0.3 + 1e-9)) {
             print_error("particle %d at (%.6g, %.6g) outside the closed tank\n", s->P.id[i],
@@ -548,6 +641,7 @@ int main(void)
         cmocka_unit_test(test_kernels),
         cmocka_unit_test(test_lattice_mass),
         cmocka_unit_test(test_grid_equals_brute),
+        cmocka_unit_test(test_cell_faces),
         cmocka_unit_test(test_momentum_conserved),
         cmocka_unit_test(test_brute_equals_grid_density),
         cmocka_unit_test(test_threads_bitwise),

@@ -18,10 +18,10 @@
 #ifndef FLUID_COLLIDER_H
 #define FLUID_COLLIDER_H
 
-struct scene_collider;
+enum collider_shape { SHAPE_PLANE, SHAPE_SPHERE, SHAPE_BOX, SHAPE_CYLINDER, SHAPE_TANK };
 
 struct collider {
-    int shape; /* enum scene_shape */
+    int shape; /* enum collider_shape */
     int inside;
     int dim;
     double lo[3], hi[3]; /* box, tank (the cavity) */
@@ -35,9 +35,6 @@ struct collider {
     int orifice_axis, orifice_side;    /* axis 0 (x) or 2 (z); side -1 or +1 */
     int open;                          /* orifice open (else a closed wall) */
 };
-
-/* Build from a resolved [collider]. */
-void collider_from_scene(struct collider *c, const struct scene_collider *s, int dim);
 
 /* Signed distance, positive on the fluid side. */
 double collider_phi(const struct collider *c, const double x[3]);

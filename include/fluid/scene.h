@@ -17,9 +17,9 @@
 
 #include <stdio.h>
 
+#include "fluid/sph.h" /* enum sph_eos, enum collider_shape, enum sph_boundary_mode */
+
 enum scene_kind { SCENE_TOWER = 0, SCENE_SPH = 1 };
-enum scene_eos { EOS_GAS = 0, EOS_TAIT = 1 };
-enum scene_shape { SHAPE_PLANE, SHAPE_SPHERE, SHAPE_BOX, SHAPE_CYLINDER, SHAPE_TANK };
 enum scene_wall { WALL_PX, WALL_NX, WALL_PZ, WALL_NZ };
 enum scene_color_by { COLOR_SPEED, COLOR_PRESSURE, COLOR_DENSITY, COLOR_NONE };
 enum scene_projection { PROJ_AUTO, PROJ_PERSPECTIVE, PROJ_ORTHOGRAPHIC };
@@ -63,13 +63,15 @@ struct scene_fluid {
     double particle_spacing;     /* m */
     double kernel_radius;        /* m, support h; NAN = 2 x spacing */
     double rest_density;         /* kg/m^3 */
-    int eos;                     /* enum scene_eos */
+    int eos;                     /* enum sph_eos */
     double gas_stiffness;        /* m^2/s^2 */
     double sound_speed;          /* m/s (tait) */
     int clamp_negative_pressure; /* bool */
     double viscosity;            /* Pa s, dynamic */
     double artificial_viscosity; /* Monaghan alpha */
     double xsph;                 /* XSPH epsilon, 0 = off */
+    int boundary;                /* enum sph_boundary_mode */
+    double background_pressure;  /* Pa */
     double dt;                   /* s; NAN = auto */
     double cfl;                  /* lambda in lambda h / (c + v_max) */
     double max_speed;            /* m/s instability bound; NAN = derived */
@@ -78,11 +80,12 @@ struct scene_fluid {
 struct scene_block {
     double min[3], max[3]; /* m */
     double velocity[3];    /* m/s initial velocity */
+    double taylor_green;   /* m/s, amplitude of an added Taylor-Green vortex */
     int line;
 };
 
 struct scene_collider {
-    int shape;              /* enum scene_shape */
+    int shape;              /* enum collider_shape */
     int inside;             /* bool: container (fluid inside) */
     double min[3], max[3];  /* box, tank: m */
     double center[3];       /* sphere: centre; cylinder: centre of the base */
@@ -101,6 +104,7 @@ struct scene_collider {
 
 struct scene_box {
     double min[3], max[3];
+    int periodic; /* domain: bit mask of the wrapping axes (x 1, y 2, z 4) */
     int present;
     int line;
 };
@@ -128,6 +132,14 @@ struct scene_output {
     int vtk; /* bool */
 };
 
+enum scene_verify_case { VERIFY_NONE, VERIFY_HYDROSTATIC, VERIFY_STILL_WATER, VERIFY_POISEUILLE,
+                         VERIFY_TAYLOR_GREEN };
+
+/* [verify]: the known answer of a verification scene */
+struct scene_verify {
+    int kind; /* enum scene_verify_case */
+};
+
 struct scene {
     char path[512];
     struct scene_common scene;
@@ -136,6 +148,7 @@ struct scene {
     struct scene_render render;
     struct scene_camera camera;
     struct scene_output output;
+    struct scene_verify verify;
     struct scene_box probe, domain;
     int nblocks, ncolliders, nsinks;
     struct scene_block blocks[SCENE_MAX_BLOCKS];

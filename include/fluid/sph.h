@@ -10,6 +10,15 @@
  *   forces -> integrate (v += a dt, then x += v dt) -> collide -> sinks ->
  *   instability check.
  *
+ * Walls: by default (boundary = particles) every collider's surface carries
+ * static boundary particles (boundary.h, Akinci et al. 2012) that enter the
+ * density, the pressure force (mirrored pressure) and, scaled by the
+ * collider's friction, the viscous force; the collision response stays as a
+ * last guard.  boundary = implicit keeps the seed's wall correction rho0 F(phi)
+ * from the nearest surface of each collider, for comparison.
+ *
+ * Periodic axes wrap the domain [lo, hi) for neighbours and positions.
+ *
  * Every pass is gather-style: particle i sums over its own neighbours in a
  * fixed order and writes only its own entries, so the result does not
  * depend on the number of OpenMP threads (bitwise).
@@ -21,11 +30,10 @@
 
 #include <stddef.h>
 
+#include "fluid/boundary.h"
 #include "fluid/collider.h"
 #include "fluid/grid.h"
 #include "fluid/kernels.h"
-
-struct scene;
 
 /* Particle state, a struct of arrays owned by struct sph.  Arrays hold cap
  * entries; the first n are live, stored in cell order after each step. */
@@ -36,9 +44,15 @@ struct sph_particles {
     double *ax, *ay, *az; /* m/s^2, acceleration: written by each force pass */
     double *rho;          /* kg/m^3, density: written by each density pass */
     double *p;            /* Pa, pressure: from rho by the equation of state */
-    int *nnb;             /* neighbours (self excluded) found by the density pass */
+    int *nnb;             /* fluid neighbours (self excluded) found by the density pass */
+    int *bnb;             /* boundary neighbours found by the density pass */
+    double *rho_wall;     /* kg/m^3, the walls' part of rho (boundary particles or
+                             implicit): written by each density pass */
     int *id;              /* stable particle number, for messages */
 };
+
+enum sph_eos { EOS_GAS = 0, EOS_TAIT = 1 };
+enum sph_boundary_mode { SPH_BOUNDARY_PARTICLES = 0, SPH_BOUNDARY_IMPLICIT = 1 };
 
 enum sph_phase { PH_GRID, PH_DENSITY, PH_FORCES, PH_INTEGRATE, PH_COLLIDE, PH_COUNT };
 
@@ -47,7 +61,7 @@ struct sph_params {
     double spacing;    /* m, initial lattice spacing */
     double h;          /* m, kernel support */
     double rho0;       /* kg/m^3 */
-    int eos;           /* enum scene_eos */
+    int eos;           /* enum sph_eos */
     double k;          /* m^2/s^2, gas stiffness */
     double c;          /* m/s, speed of sound: sqrt(k) (gas) or given (tait) */
     double tait_B;     /* Pa, rho0 c^2 / gamma */
@@ -61,10 +75,17 @@ struct sph_params {
     double max_speed;  /* m/s, instability bound */
     double radius;     /* m, contact radius of a particle (spacing / 2) */
     double mass;       /* kg, per particle: makes a full lattice have rho0 */
+    int boundary;      /* enum sph_boundary_mode */
+    double p_background; /* Pa, added to the equation of state (0 = none) */
+    int periodic[3];   /* axes that wrap */
 };
 
 #define SPH_MAX_COLLIDERS 16
 #define SPH_WALL_TABLE 256
+#define SPH_TAIT_GAMMA 7.0
+/* boundary = particles: the collision guard acts within this many spacings
+ * of a surface (implicit walls: half a spacing, the particle radius) */
+#define SPH_GUARD_FRACTION 0.25
 #define SPH_MAX_SINKS 8
 
 struct sph {
@@ -80,7 +101,12 @@ struct sph {
     double open_at; /* s: tanks' orifices open at this time */
     int brute;      /* reference O(N^2) neighbour search */
     int auto_max_speed; /* the instability bound was derived, not given */
-    int walls;      /* colliders act as continuous fluid in density and pressure */
+    int walls;      /* implicit walls: colliders act as continuous fluid at rest */
+    struct sph_boundary B; /* boundary particles (boundary = particles) */
+    int boundary_dirty;    /* colliders changed: B is rebuilt before the next pass */
+    int *bnl;              /* boundary neighbour lists: bnbcap per particle */
+    int bnbcap;
+    double min_pair_distance; /* m, smallest fluid-fluid distance seen by a density pass */
     double wall_F[SPH_WALL_TABLE + 1]; /* F(d): kernel fraction beyond a wall at d */
     /* evolution */
     double t;
@@ -98,15 +124,10 @@ struct sph {
     double *xs[3]; /* XSPH velocity corrections (allocated when xsph > 0) */
 };
 
-/* Parameters from a resolved scene (dim, fluid keys, gravity). */
-void sph_params_from_scene(struct sph_params *p, const struct scene *sc);
-
 /* An empty simulation over the domain [lo, hi]; particles are added with
  * sph_add_block / sph_add_particle.  NULL on failure with err set. */
 struct sph *sph_create(const struct sph_params *prm, const double lo[3], const double hi[3],
                        char *err, size_t cap);
-/* The whole scene: parameters, colliders, sinks, domain, blocks. */
-struct sph *sph_create_from_scene(const struct scene *sc, char *err, size_t cap);
 void sph_destroy(struct sph *s);
 
 int sph_add_collider(struct sph *s, const struct collider *c);
@@ -135,18 +156,23 @@ int sph_update_density(struct sph *s);
 
 struct sph_stats {
     double kinetic_energy;      /* J (2D: J/m) */
-    double density_error_max;   /* |rho - rho0| / rho0 over full-support particles */
+    double density_error_max;   /* |rho - rho0| / rho0 over full-support particles (fluid
+                                   neighbours plus the walls' share of the kernel) */
     double density_error_mean;
     double v_max;
     double front_x;             /* m, largest x of the fluid */
     double level;               /* m, probe level (NAN without a probe) */
     double mean_neighbours;
     double momentum[3];         /* kg m/s */
+    double min_pair_distance;   /* m, smallest fluid-fluid distance any density pass saw */
     int particles;
 };
 /* Diagnostics of the current state; probe may be NULL. */
 void sph_stats(const struct sph *s, const double *probe_lo, const double *probe_hi,
                struct sph_stats *st);
+
+/* Remove the particles for which keep(x) is 0 (before the first step). */
+void sph_filter(struct sph *s, int (*keep)(const struct sph *, const double x[3]));
 
 /* Bytes of heap per particle capacity (particle arrays + grid). */
 double sph_bytes_per_particle(const struct sph *s);
