@@ -10,6 +10,7 @@
 #   make study [STUDY=viscosity]   a parameter study of scenes/studies/
 #   make test            unit tests, then again under ASan+UBSan
 #   make bench           performance figures
+#   make verify          verification cases against analytic flows
 #   make hdr-check       each public header compiles on its own
 #   make format          clang-format the sources
 #   make clean
@@ -48,7 +49,7 @@ HDRS     := $(wildcard include/fluid/*.h)
 DEPS_STAMP := .deps-ok
 
 .SECONDARY:
-.PHONY: all deps run study test test-plain test-san bench hdr-check format clean
+.PHONY: all deps run study test test-plain test-san bench verify hdr-check format clean
 all: $(BUILD)/fluid
 
 # The stamp records a successful check; it is refreshed when the script changes.
@@ -98,6 +99,11 @@ test-plain: $(TESTS) $(BUILD)/fluid
 bench: $(BUILD)/fluid
 	$(BUILD)/fluid bench --dim 3 --particles 100000 --steps 50 --threads 2
 	$(BUILD)/fluid bench --dim 2 --particles 100000 --steps 50 --threads 2
+
+# Verification cases against analytic answers (scenes/verification/); the
+# table is the README's "Verification" section.
+verify: $(BUILD)/fluid
+	$(BUILD)/fluid verify $(ARGS)
 
 hdr-check: deps
 	@for h in $(HDRS); do \

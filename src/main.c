@@ -12,6 +12,7 @@
 #include "fluid/scene.h"
 #include "fluid/sweep.h"
 #include "fluid/util.h"
+#include "fluid/verify.h"
 
 #define MAX_SETS 256
 
@@ -30,6 +31,8 @@ static void usage(FILE *fp)
             "  fluid study STUDY [--jobs N] [--no-video]   a shipped study (scenes/studies/)\n"
             "  fluid bench [--dim 2|3] [--particles N] [--steps K] [--threads N]\n"
             "              [--neighbours grid|brute] [--json]\n"
+            "  fluid verify [SCENE...] [--set ...]  verification cases against their analytic\n"
+            "                  answers (default: scenes/verification/*.scene); prints a table\n"
             "  fluid keys [--markdown]           every scene key, with units and defaults\n"
             "  fluid --help | --version\n"
             "\n"
@@ -153,6 +156,8 @@ int main(int argc, char **argv)
     }
     if (!strcmp(cmd, "bench"))
         return bench_main(argc - 1, argv + 1);
+    if (!strcmp(cmd, "verify"))
+        return verify_main(argc - 1, argv + 1);
     int is_run = !strcmp(cmd, "run"), is_check = !strcmp(cmd, "check");
     int is_sweep = !strcmp(cmd, "sweep"), is_study = !strcmp(cmd, "study");
     if (is_study)

@@ -48,6 +48,20 @@ double sph_lattice_mass(int dim, double spacing, double h, double rho0, double *
     return rho0 / sum;
 }
 
+double sph_viscosity_lattice_factor(int dim, double spacing, double h, double mass, double rho0)
+{
+    struct kernel k = kernel_make(dim, h);
+    int m = (int)ceil(h / spacing) + 1;
+    double moment = 0;
+    for (int a = -m; a <= m; a++)
+        for (int b = -m; b <= m; b++)
+            for (int c = (dim == 3 ? -m : 0); c <= (dim == 3 ? m : 0); c++) {
+                double r2 = spacing * spacing * (double)(a * a + b * b + c * c);
+                moment += mass / rho0 * r2 * kernel_visc_lap(&k, sqrt(r2));
+            }
+    return 2.0 * dim / moment;
+}
+
 /* ---- particle storage ----------------------------------------------------- */
 
 static int particles_reserve(struct sph *s, int need)
@@ -128,6 +142,8 @@ struct sph *sph_create(const struct sph_params *prm, const double lo[3], const d
     s->min_pair_distance = HUGE_VAL;
     if (!(s->prm.mass > 0))
         s->prm.mass = sph_lattice_mass(prm->dim, prm->spacing, prm->h, prm->rho0, NULL);
+    s->visc_lattice = sph_viscosity_lattice_factor(prm->dim, prm->spacing, prm->h, s->prm.mass,
+                                                   prm->rho0);
     for (int d = 0; d < 3; d++) {
         s->dom_lo[d] = d < prm->dim ? lo[d] : 0;
         s->dom_hi[d] = d < prm->dim ? hi[d] : 0;
@@ -801,7 +817,7 @@ static void pressure_pass(struct sph *s)
  * Boundary particles b enter the same sums as fluid particles of mass psi_b
  * at rest (Akinci et al. 2012, eq. 10, written in our symmetric form):
  *   a_i += -sum_b psi_b (p_i + p_b) / (rho_i rho0) grad W_poly6
- *          + f_b mu sum_b psi_b (0 - v_i) / (rho_i rho0) lap W_visc
+ *          + f_b mu sum_b psi_b (v_b - v_i) / (rho_i rho0) lap W_visc
  * with the wall pressure extrapolated hydrostatically from the particle,
  * p_b = p_i + rho_i g . (x_b - x_i) (Adami, Hu and Adams, "A generalized wall
  * boundary condition for smoothed particle hydrodynamics", JCP 231, 2012,
@@ -814,7 +830,8 @@ static void pressure_pass(struct sph *s)
  * The mirror leaves the particles next to a floor without the part of the
  * pressure gradient that the wall's side of their kernel carries.
  * f_b is the collider's friction: 0 a free-slip wall, 1 a no-slip wall with
- * the fluid's own viscosity. */
+ * the fluid's own viscosity; v_b is the extrapolated wall velocity of Morris
+ * et al. (below), without which a Poiseuille channel ran 12% too fast. */
 static inline __attribute__((always_inline)) double force_one(struct sph *s, int i,
                                                                const int dim, const int per)
 {
@@ -888,6 +905,9 @@ static inline __attribute__((always_inline)) double force_one(struct sph *s, int
     double bvx = 0, bvy = 0, bvz = 0; /* sum f_b psi_b lap W (0 - v_i) */
     const struct sph_boundary *B = &s->B;
     if (B->n && P->bnb[i]) {
+        double phi_i[SPH_MAX_COLLIDERS];
+        for (int c2 = 0; c2 < SPH_MAX_COLLIDERS; c2++)
+            phi_i[c2] = NAN;
         const int bn = P->bnb[i], blisted = bn <= s->bnbcap;
         const int *bl = bnb_list(s, i);
         nr = blisted ? 1 : cell_runs(s, B->cell_start, B->n, cell, run);
@@ -913,14 +933,29 @@ static inline __attribute__((always_inline)) double force_one(struct sph *s, int
                 bpx += cb * dx;
                 bpy += cb * dy;
                 bpz += cb * dz;
-                double lap = B->friction[b] * psi * k->c_visc * hr;
-                bvx -= vxi * lap;
-                bvy -= vyi * lap;
-                bvz -= vzi * lap;
+                double fric = B->friction[b];
+                if (fric > 0) {
+                    /* no slip at the surface: the wall's velocity extrapolated
+                     * antisymmetrically, v_b = -(d_b / d_i) v_i, capped at
+                     * beta = 1 + d_b / d_i <= 1.5 (Morris, Fox and Zhu, JCP
+                     * 136, 1997, sec. 3.3) */
+                    int cb_ = B->collider[b];
+                    if (isnan(phi_i[cb_]))
+                        phi_i[cb_] = collider_phi(&s->col[cb_], (const double[3]){xi, yi, zi});
+                    double di = phi_i[cb_] > 1e-3 * h ? phi_i[cb_] : 1e-3 * h;
+                    double beta = 1.0 + B->depth[b] / di;
+                    beta = beta < 1.5 ? beta : 1.5;
+                    double lap = fric * beta * psi * k->c_visc * hr;
+                    bvx -= vxi * lap;
+                    bvy -= vyi * lap;
+                    bvz -= vzi * lap;
+                }
             }
     }
-    const double bp = -irhoi / q->rho0, bv = mu * irhoi / q->rho0;
-    double vfac = mu * m * irhoi;
+    /* the viscous terms with the lattice factor (see sph.h) */
+    const double mul = mu * s->visc_lattice;
+    const double bp = -irhoi / q->rho0, bv = mul * irhoi / q->rho0;
+    double vfac = mul * m * irhoi;
     double wall[3] = {0, 0, 0};
     wall_pressure(s, xi, yi, zi, pi * irhoi, wall);
     double ax = fx + vfac * gx + bp * bpx + bv * bvx + wall[0] + q->g[0];

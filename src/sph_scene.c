@@ -403,6 +403,10 @@ static void sph_scene_summary(void *self, cJSON *root)
     record_json_add(root, "density_error_mean",
                     ss->nsamples_taken ? ss->derr_mean_sum / ss->nsamples_taken : NAN);
     record_json_add(root, "t_front_far", ss->t_front_far);
+    /* m: the smallest fluid-fluid distance any density pass saw */
+    record_json_add(root, "min_pair_distance", s->min_pair_distance);
+    record_json_add(root, "boundary_particles", s->B.n);
+    record_json_add(root, "viscosity_lattice_factor", s->visc_lattice);
     record_json_add(root, "removed", (double)(s->removed_domain + s->removed_sink));
     record_json_add(root, "removed_domain", (double)s->removed_domain);
     record_json_add(root, "removed_sink", (double)s->removed_sink);

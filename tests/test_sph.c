@@ -38,6 +38,13 @@ static double spiky_r(const struct kernel *k, double r)
     return kernel_spiky(k, r);
 }
 
+/* r^2 lap W_visc: the second moment that makes sum_j V_j (v_j - v_i) lap W a
+ * Laplacian (Taylor expansion: (1/2) int r^2 lap W dV / dim times lap v). */
+static double r2_visc_lap(const struct kernel *k, double r)
+{
+    return r * r * kernel_visc_lap(k, r);
+}
+
 static void test_kernels(void **state)
 {
     (void)state;
@@ -48,6 +55,9 @@ static void test_kernels(void **state)
              * 2e4 intervals on a polynomial: error far below 1e-4) */
             assert_double_equal(radial_integral(&k, poly6_r), 1.0, 1e-4);
             assert_double_equal(radial_integral(&k, spiky_r), 1.0, 1e-4);
+            /* the viscosity constant: int r^2 lap W dV = 2 dim (halving Cv
+             * would make it dim) */
+            assert_double_equal(radial_integral(&k, r2_visc_lap), 2.0 * dim, 1e-4);
             /* non-negative, compact support */
             for (int i = 0; i <= 100; i++) {
                 double r = 1.2 * h * i / 100;
@@ -68,6 +78,30 @@ static void test_kernels(void **state)
                 /* the viscosity Laplacian is positive inside the support */
                 assert_true(kernel_visc_lap(&k, r) > 0);
             }
+        }
+}
+
+/* The lattice factor of the viscosity is 2 dim over the lattice's second
+ * moment: 1 within the lattice sum's few percent, and exactly what the force
+ * pass multiplies mu by. */
+static void test_viscosity_lattice_factor(void **state)
+{
+    (void)state;
+    for (int dim = 2; dim <= 3; dim++)
+        for (int q = 2; q <= 3; q++) {
+            double s = 0.01, h = q * s, m = sph_lattice_mass(dim, s, h, 1000, NULL);
+            double f = sph_viscosity_lattice_factor(dim, s, h, m, 1000);
+            /* measured: 2D h = 2s 1.16, h = 3s 1.05; 3D 1.01-1.05 */
+            assert_true(f > 0.95 && f < 1.2);
+            struct kernel k = kernel_make(dim, h);
+            double moment = 0;
+            for (int a = -4; a <= 4; a++)
+                for (int b = -4; b <= 4; b++)
+                    for (int c = (dim == 3 ? -4 : 0); c <= (dim == 3 ? 4 : 0); c++) {
+                        double r2 = s * s * (a * a + b * b + c * c);
+                        moment += m / 1000 * r2 * kernel_visc_lap(&k, sqrt(r2));
+                    }
+            assert_double_equal(f * moment, 2.0 * dim, 1e-9);
         }
 }
 
@@ -174,11 +208,14 @@ static void test_grid_equals_brute(void **state)
  * neighbour lists and densities of the path sph_step runs (grid, cell
  * order) equal brute force over every pair.  Positions are written as
  * k * cell and as the doubles just below and above, where a cell index
- * computed as (x - min) / cell and as (x - min) * (1 / cell) can differ. */
+ * computed as (x - min) / cell and as (x - min) * (1 / cell) can differ;
+ * then the same with every axis periodic (positions on 0 and just below it
+ * wrap to the top of the domain, and pairs across the wrap are neighbours). */
 static void test_cell_faces(void **state)
 {
     (void)state;
     const double cells[] = {0.04, 0.1, 1.0 / 3.0};
+    for (int per = 0; per <= 1; per++)
     for (int dim = 2; dim <= 3; dim++)
         for (size_t c = 0; c < sizeof cells / sizeof cells[0]; c++) {
             double h = cells[c];
@@ -194,6 +231,8 @@ static void test_cell_faces(void **state)
             p.max_speed = NAN;
             p.radius = h / 4;
             p.mass = 1;
+            /* periodic: every axis wraps, and pairs across the wrap count */
+            p.periodic[0] = p.periodic[1] = p.periodic[2] = per;
             double lo[3] = {0, 0, 0}, hi[3] = {8 * h, 8 * h, 8 * h};
             char err[256];
             struct sph *s[2];
@@ -206,7 +245,7 @@ static void test_cell_faces(void **state)
             for (int k = 0; k < (dim == 2 ? 150 : 600); k++) {
                 double x[3], vel[3] = {0, 0, 0};
                 for (int d = 0; d < 3; d++) {
-                    int cell = 1 + (int)(lcg(&st) % 6);
+                    int cell = per ? (int)(lcg(&st) % 8) : 1 + (int)(lcg(&st) % 6);
                     double face = cell * h; /* on a face: k * cell */
                     unsigned r = lcg(&st) % 4;
                     x[d] = r == 0 ? face : r == 1 ? nextafter(face, 0) : r == 2 ? nextafter(face, 1e9)
@@ -640,6 +679,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_kernels),
         cmocka_unit_test(test_lattice_mass),
+        cmocka_unit_test(test_viscosity_lattice_factor),
         cmocka_unit_test(test_grid_equals_brute),
         cmocka_unit_test(test_cell_faces),
         cmocka_unit_test(test_momentum_conserved),

@@ -107,6 +107,7 @@ struct sph {
     int *bnl;              /* boundary neighbour lists: bnbcap per particle */
     int bnbcap;
     double min_pair_distance; /* m, smallest fluid-fluid distance seen by a density pass */
+    double visc_lattice;      /* lattice factor of the viscosity Laplacian (see below) */
     double wall_F[SPH_WALL_TABLE + 1]; /* F(d): kernel fraction beyond a wall at d */
     /* evolution */
     double t;
@@ -139,6 +140,15 @@ int sph_add_block(struct sph *s, const double lo[3], const double hi[3], const d
 /* The mass that gives a full lattice of spacing s density rho0 with the
  * poly6 kernel of support h (the lattice sum, self included). */
 double sph_lattice_mass(int dim, double spacing, double h, double rho0, double *neighbours);
+
+/* The factor that makes the viscosity Laplacian of Mueller's eq. 14,
+ * sum_j V_j (v_j - v_i) lap W_visc, exact on the initial lattice: 2 dim over
+ * the lattice's second moment sum_j V_j r_j^2 lap W_visc (V_j = m / rho0),
+ * whose continuum value int r^2 lap W dV is 2 dim.  The lattice sum falls
+ * short by 14% (2D, h = 2 s), 4.7% (2D, h = 3 s) and 1-4% in 3D, and a
+ * Poiseuille channel then runs that much too fast.  Like the lattice mass it
+ * depends only on dim and h / s, never on the scene's physics. */
+double sph_viscosity_lattice_factor(int dim, double spacing, double h, double mass, double rho0);
 
 /* The three dt limits (s) at the current state; returns the smallest
  * (times cfl where it applies). */

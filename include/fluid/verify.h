@@ -1,0 +1,37 @@
+/*
+ * verify.h - verification cases: scenes whose answer is known analytically
+ * ([verify] case = ...), run without outputs and compared with the closed
+ * form.  `fluid verify` prints one table row per measured quantity.
+ */
+#ifndef FLUID_VERIFY_H
+#define FLUID_VERIFY_H
+
+#include <stdio.h>
+
+struct verify_row {
+    char name[64];     /* the scene */
+    char quantity[96]; /* what was measured, with its unit */
+    double measured, analytic;
+    double error;      /* |measured - analytic| / |analytic| (or absolute, see abs) */
+    double tolerance;  /* the target on error */
+    int absolute;      /* error is absolute (analytic 0 or a bound), not relative */
+    int pass;
+};
+
+#define VERIFY_MAX_ROWS 8
+
+/* Run one verification scene (with --set overrides) and fill its rows.
+ * Returns the number of rows, -1 for a run failure, -2 for a bad scene (err
+ * set). */
+int verify_scene(const char *path, const char *const *sets, int nsets, struct verify_row *rows,
+                 int cap, char *err, size_t errcap);
+
+/* The table, Markdown-compatible. */
+void verify_print(FILE *fp, const struct verify_row *rows, int n);
+
+/* `fluid verify [SCENE...] [--set ...]`: every scene of scenes/verification/
+ * when none is given.  Exit 0 when every row passes, 1 otherwise, 2 on bad
+ * usage or a bad scene. */
+int verify_main(int argc, char **argv);
+
+#endif

@@ -1,0 +1,402 @@
+/*
+ * verify.c - the verification cases (see verify.h) and `fluid verify`.
+ *
+ * Each case reads its geometry from the scene itself, so a user's variant
+ * (another height, spacing, viscosity) is checked against its own answer:
+ *
+ *   hydrostatic  a column at rest in a box container (gravity along -y):
+ *                the slope of p(y) against rho0 g, the bottom pressure (the
+ *                fit extrapolated to the floor) against rho0 g H with H =
+ *                N s^d / floor area, the density of the particles within 1.5
+ *                spacings of every submerged corner and edge of the box
+ *                against rho0, and the smallest fluid-fluid distance.
+ *                Pressures and densities are averaged over the last 20% of
+ *                the run (ten snapshots): single particles of a weakly
+ *                compressible fluid carry pressure noise of k |drho|.
+ *   still_water  the same tank: its largest particle speed at the end
+ *                against 0.01 sqrt(g H) (spurious currents).
+ *   poiseuille   a channel between two parallel planes, periodic along the
+ *                flow, driven by gravity g_x: the centre-line speed against
+ *                g_x H^2 / (8 nu), nu = mu / rho0 (plane Poiseuille flow).
+ *   taylor_green the vortex of a [block] taylor_green = U in a box periodic
+ *                in x and y: the kinetic energy decays as exp(-16 pi^2 nu
+ *                t / L^2); the rate fitted to ln E(t) gives the effective
+ *                viscosity, compared with the set one.
+ */
+#include "fluid/verify.h"
+
+#include <dirent.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fluid/scene.h"
+#include "fluid/sph.h"
+#include "fluid/sph_scene.h"
+#include "fluid/util.h"
+
+#define SNAPSHOTS 10     /* averaged over the last 20% of the run */
+#define SAMPLES 100      /* kinetic energy samples (Taylor-Green) */
+#define MIN_PAIR_FRACTION 0.25 /* documented bound: min_pair_distance / spacing */
+
+static void row(struct verify_row *r, const char *name, const char *quantity, double measured,
+                double analytic, double tol, int absolute)
+{
+    snprintf(r->name, sizeof r->name, "%s", name);
+    snprintf(r->quantity, sizeof r->quantity, "%s", quantity);
+    r->measured = measured;
+    r->analytic = analytic;
+    r->absolute = absolute;
+    r->error = absolute ? measured - analytic : fabs(measured - analytic) / fabs(analytic);
+    r->tolerance = tol;
+    r->pass = isfinite(r->error) && (absolute ? r->error <= tol : r->error <= tol);
+}
+
+static const struct collider *container(const struct sph *s)
+{
+    for (int c = 0; c < s->ncol; c++)
+        if (s->col[c].shape == SHAPE_BOX && s->col[c].inside)
+            return &s->col[c];
+    return NULL;
+}
+
+/* Least squares p = a + b y over the interior particles of a tank. */
+static int fit_pressure(const struct sph *s, const struct collider *box, double H, double *a,
+                        double *b)
+{
+    const struct sph_particles *P = &s->P;
+    double h = s->prm.h, sy = 0, sp = 0, syy = 0, syp = 0;
+    int m = 0, dim = s->prm.dim;
+    for (int i = 0; i < P->n; i++) {
+        double x[3] = {P->x[i], P->y[i], P->z[i]};
+        int in = x[1] < box->lo[1] + H - 2 * h;
+        for (int d = 0; d < dim; d++)
+            if (d != 1)
+                in &= x[d] > box->lo[d] + 2 * h && x[d] < box->hi[d] - 2 * h;
+        if (!in)
+            continue;
+        sy += x[1], sp += P->p[i], syy += x[1] * x[1], syp += x[1] * P->p[i];
+        m++;
+    }
+    if (m < 10)
+        return -1;
+    *b = (m * syp - sy * sp) / (m * syy - sy * sy);
+    *a = (sp - *b * sy) / m;
+    return 0;
+}
+
+/* Worst over the submerged corners and edges (particles within 1.5 spacings
+ * of two or more of the floor and side faces) of |mean rho / rho_hyd - 1|,
+ * rho_hyd the density of the equation of state at the hydrostatic pressure
+ * of the particle's depth (a weakly compressible column is denser at the
+ * bottom by design: g H / c^2 of rho0). */
+static double corner_error(const struct sph *s, const struct collider *box, double H, int *count)
+{
+    const struct sph_particles *P = &s->P;
+    double band = 1.5 * s->prm.spacing, sum[64] = {0};
+    int n[64] = {0}, dim = s->prm.dim;
+    *count = 0;
+    for (int i = 0; i < P->n; i++) {
+        double x[3] = {P->x[i], P->y[i], P->z[i]};
+        if (x[1] > box->lo[1] + H - 2 * s->prm.h)
+            continue;
+        unsigned mask = 0; /* faces: bit 2d (low) and 2d+1 (high); no top */
+        int faces = 0;
+        for (int d = 0; d < dim; d++) {
+            if (x[d] - box->lo[d] < band)
+                mask |= 1u << (2 * d), faces++;
+            if (d != 1 && box->hi[d] - x[d] < band)
+                mask |= 1u << (2 * d + 1), faces++;
+        }
+        if (faces < 2)
+            continue;
+        double p = s->prm.rho0 * fabs(s->prm.g[1]) * (box->lo[1] + H - x[1]);
+        double rho_hyd = s->prm.eos == EOS_GAS
+                             ? s->prm.rho0 + p / s->prm.k
+                             : s->prm.rho0 * pow(1 + p / s->prm.tait_B, 1 / SPH_TAIT_GAMMA);
+        sum[mask] += P->rho[i] / rho_hyd;
+        n[mask]++;
+        (*count)++;
+    }
+    double worst = 0;
+    for (int k = 0; k < 64; k++)
+        if (n[k])
+            worst = fmax(worst, fabs(sum[k] / n[k] - 1));
+    return *count ? worst : NAN;
+}
+
+static int run_to(struct sph *s, double t, char *err, size_t cap)
+{
+    return sph_advance(s, t, err, cap) ? -1 : 0;
+}
+
+static int case_tank(const struct scene *sc, struct sph *s, int kind, struct verify_row *rows,
+                     char *err, size_t cap)
+{
+    const char *name = sc->scene.name;
+    const struct collider *box = container(s);
+    if (!box) {
+        snprintf(err, cap, "%s: [verify] case = %s needs a box container ([collider] shape = "
+                           "box, inside = true)",
+                 sc->path, kind == VERIFY_HYDROSTATIC ? "hydrostatic" : "still_water");
+        return -2;
+    }
+    int dim = s->prm.dim;
+    double area = 1, g = fabs(s->prm.g[1]), rho0 = s->prm.rho0;
+    for (int d = 0; d < dim; d++)
+        if (d != 1)
+            area *= box->hi[d] - box->lo[d];
+    double H = s->P.n * pow(s->prm.spacing, dim) / area;
+    double T = sc->scene.duration, t0 = 0.8 * T;
+    if (run_to(s, t0, err, cap))
+        return -1;
+    double sa = 0, sb = 0, corner = 0, vmax = 0;
+    int ncorner = 0, fits = 0;
+    for (int k = 1; k <= SNAPSHOTS; k++) {
+        if (run_to(s, t0 + (T - t0) * k / SNAPSHOTS, err, cap))
+            return -1;
+        struct sph_stats st;
+        sph_stats(s, NULL, NULL, &st);
+        vmax = st.v_max;
+        sph_update_density(s);
+        double a, b;
+        if (fit_pressure(s, box, H, &a, &b) == 0) {
+            sa += a + b * box->lo[1];
+            sb += -b;
+            fits++;
+        }
+        int c;
+        double e = corner_error(s, box, H, &c);
+        corner += isnan(e) ? 0 : e;
+        ncorner = c;
+    }
+    char q[96];
+    if (kind == VERIFY_STILL_WATER) {
+        snprintf(q, sizeof q, "max speed after %g s (m/s), bound 0.01 sqrt(g H)", T);
+        row(&rows[0], name, q, vmax, 0.0, 0.01 * sqrt(g * H), 1);
+        return 1;
+    }
+    row(&rows[0], name, "slope of p(depth) (Pa/m) vs rho0 g", fits ? sb / fits : NAN, rho0 * g,
+        0.01, 0);
+    snprintf(q, sizeof q, "bottom pressure (Pa) vs rho0 g H, H = %.4g m", H);
+    row(&rows[1], name, q, fits ? sa / fits : NAN, rho0 * g * H, 0.02, 0);
+    snprintf(q, sizeof q, "corner/edge density / hydrostatic (kg/m^3, %d particles)", ncorner);
+    row(&rows[2], name, q, rho0 * (1 + corner / SNAPSHOTS), rho0, 0.02, 0);
+    snprintf(q, sizeof q, "min_pair_distance / spacing (bound %.2f)", MIN_PAIR_FRACTION);
+    double mp = s->min_pair_distance / s->prm.spacing;
+    row(&rows[3], name, q, mp, MIN_PAIR_FRACTION, 0, 1);
+    rows[3].error = MIN_PAIR_FRACTION - mp; /* passes when the distance is above the bound */
+    rows[3].pass = rows[3].error <= 0;
+    return 4;
+}
+
+static int case_poiseuille(const struct scene *sc, struct sph *s, struct verify_row *rows,
+                           char *err, size_t cap)
+{
+    const struct collider *a = NULL, *b = NULL;
+    for (int c = 0; c < s->ncol; c++)
+        if (s->col[c].shape == SHAPE_PLANE && fabs(s->col[c].n[1]) == 1.0) {
+            if (!a)
+                a = &s->col[c];
+            else if (!b && s->col[c].n[1] == -a->n[1])
+                b = &s->col[c];
+        }
+    if (!a || !b || !s->prm.periodic[0]) {
+        snprintf(err, cap, "%s: [verify] case = poiseuille needs two planes with normals +y and "
+                           "-y and domain.periodic = x",
+                 sc->path);
+        return -2;
+    }
+    double y0 = a->n[1] > 0 ? a->d : b->d, y1 = a->n[1] > 0 ? -b->d : -a->d;
+    double H = y1 - y0, yc = 0.5 * (y0 + y1), nu = s->prm.mu / s->prm.rho0, gx = s->prm.g[0];
+    double T = sc->scene.duration, t0 = 0.8 * T, sum = 0;
+    if (run_to(s, t0, err, cap))
+        return -1;
+    for (int k = 1; k <= SNAPSHOTS; k++) {
+        if (run_to(s, t0 + (T - t0) * k / SNAPSHOTS, err, cap))
+            return -1;
+        double u = 0;
+        int m = 0;
+        for (int i = 0; i < s->P.n; i++)
+            if (fabs(s->P.y[i] - yc) < s->prm.spacing) {
+                u += s->P.vx[i];
+                m++;
+            }
+        sum += m ? u / m : NAN;
+    }
+    char q[96];
+    snprintf(q, sizeof q, "centre-line speed (m/s) vs g H^2 / (8 nu), nu = %g m^2/s", nu);
+    row(&rows[0], sc->scene.name, q, sum / SNAPSHOTS, gx * H * H / (8 * nu), 0.03, 0);
+    return 1;
+}
+
+static int case_taylor_green(const struct scene *sc, struct sph *s, struct verify_row *rows,
+                             char *err, size_t cap)
+{
+    if (!s->prm.periodic[0] || !s->prm.periodic[1] || sc->nblocks < 1 ||
+        !(sc->blocks[0].taylor_green > 0)) {
+        snprintf(err, cap, "%s: [verify] case = taylor_green needs domain.periodic = x y and a "
+                           "[block] with taylor_green > 0",
+                 sc->path);
+        return -2;
+    }
+    double L = sc->blocks[0].max[0] - sc->blocks[0].min[0], nu = s->prm.mu / s->prm.rho0;
+    double T = sc->scene.duration, st_ = 0, sl = 0, stt = 0, stl = 0;
+    int m = 0;
+    for (int k = 0; k <= SAMPLES; k++) {
+        double t = T * k / SAMPLES;
+        if (k && run_to(s, t, err, cap))
+            return -1;
+        struct sph_stats st;
+        sph_stats(s, NULL, NULL, &st);
+        if (!(st.kinetic_energy > 0))
+            break;
+        double l = log(st.kinetic_energy);
+        st_ += t, sl += l, stt += t * t, stl += t * l;
+        m++;
+    }
+    double rate = -(m * stl - st_ * sl) / (m * stt - st_ * st_);
+    double nu_eff = rate * L * L / (16 * M_PI * M_PI);
+    char q[96];
+    snprintf(q, sizeof q, "effective viscosity / set (nu = %g m^2/s, alpha = %g)", nu,
+             s->prm.alpha);
+    row(&rows[0], sc->scene.name, q, nu_eff / nu, 1.0, 0.10, 0);
+    return 1;
+}
+
+int verify_scene(const char *path, const char *const *sets, int nsets, struct verify_row *rows,
+                 int cap, char *err, size_t errcap)
+{
+    if (cap < VERIFY_MAX_ROWS) {
+        snprintf(err, errcap, "verify_scene: room for %d rows needed", VERIFY_MAX_ROWS);
+        return -2;
+    }
+    struct scene *sc = fluid_alloc(1, sizeof *sc, "scene");
+    if (!sc) {
+        snprintf(err, errcap, "out of memory");
+        return -1;
+    }
+    struct scene_error se;
+    int rc = -2;
+    struct sph *s = NULL;
+    if (scene_load(sc, path, sets, nsets, &se)) {
+        snprintf(err, errcap, "%s", se.msg);
+        goto done;
+    }
+    if (sc->scene.kind != SCENE_SPH || sc->verify.kind == VERIFY_NONE) {
+        snprintf(err, errcap, "%s: [verify] case: expected a verification case (hydrostatic | "
+                              "still_water | poiseuille | taylor_green), got none",
+                 path);
+        goto done;
+    }
+    s = sph_create_from_scene(sc, err, errcap);
+    if (!s) {
+        rc = -1;
+        goto done;
+    }
+    switch (sc->verify.kind) {
+    case VERIFY_HYDROSTATIC:
+    case VERIFY_STILL_WATER:
+        rc = case_tank(sc, s, sc->verify.kind, rows, err, errcap);
+        break;
+    case VERIFY_POISEUILLE:
+        rc = case_poiseuille(sc, s, rows, err, errcap);
+        break;
+    case VERIFY_TAYLOR_GREEN:
+        rc = case_taylor_green(sc, s, rows, err, errcap);
+        break;
+    }
+done:
+    sph_destroy(s);
+    free(sc);
+    return rc;
+}
+
+void verify_print(FILE *fp, const struct verify_row *rows, int n)
+{
+    fprintf(fp, "| case | quantity | measured | analytic | error | tolerance | pass |\n"
+                "| --- | --- | --- | --- | --- | --- | --- |\n");
+    for (int i = 0; i < n; i++) {
+        const struct verify_row *r = &rows[i];
+        char e[32], t[32];
+        if (r->absolute) {
+            snprintf(e, sizeof e, "%.3g", r->error);
+            snprintf(t, sizeof t, "<= %.3g", r->tolerance);
+        } else {
+            snprintf(e, sizeof e, "%.2f%%", 100 * r->error);
+            snprintf(t, sizeof t, "%.3g%%", 100 * r->tolerance);
+        }
+        fprintf(fp, "| %s | %s | %.5g | %.5g | %s | %s | %s |\n", r->name, r->quantity,
+                r->measured, r->analytic, e, t, r->pass ? "pass" : "FAIL");
+    }
+}
+
+static int cmp_str(const void *a, const void *b)
+{
+    return strcmp(*(char *const *)a, *(char *const *)b);
+}
+
+int verify_main(int argc, char **argv)
+{
+    const char *sets[64], *files[64];
+    int nsets = 0, nfiles = 0;
+    char *owned[64];
+    int nowned = 0;
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--set") && i + 1 < argc && nsets < 64)
+            sets[nsets++] = argv[++i];
+        else if (argv[i][0] == '-') {
+            fprintf(stderr, "fluid verify: unknown option %s\n(see fluid --help)\n", argv[i]);
+            return 2;
+        } else if (nfiles < 64)
+            files[nfiles++] = argv[i];
+    }
+    if (nfiles == 0) {
+        const char *dir = "scenes/verification";
+        DIR *d = opendir(dir);
+        if (!d) {
+            fprintf(stderr, "fluid verify: cannot open %s (run from the source tree, or name "
+                            "the scenes)\n",
+                    dir);
+            return 2;
+        }
+        struct dirent *e;
+        while ((e = readdir(d)) && nowned < 64) {
+            size_t l = strlen(e->d_name);
+            if (l > 6 && !strcmp(e->d_name + l - 6, ".scene")) {
+                char *p = malloc(strlen(dir) + l + 2);
+                if (!p)
+                    break;
+                sprintf(p, "%s/%s", dir, e->d_name);
+                owned[nowned++] = p;
+            }
+        }
+        closedir(d);
+        qsort(owned, (size_t)nowned, sizeof *owned, cmp_str);
+        for (int i = 0; i < nowned; i++)
+            files[nfiles++] = owned[i];
+    }
+    struct verify_row *all = fluid_alloc((size_t)nfiles * VERIFY_MAX_ROWS, sizeof *all, "rows");
+    int nrows = 0, status = 0;
+    for (int f = 0; f < nfiles && all; f++) {
+        char err[768];
+        double t0 = util_now();
+        fprintf(stderr, "fluid verify: %s ...\n", files[f]);
+        int n = verify_scene(files[f], sets, nsets, all + nrows, VERIFY_MAX_ROWS, err, sizeof err);
+        if (n < 0) {
+            fprintf(stderr, "%s\n", err);
+            status = n == -2 ? 2 : (status ? status : 1);
+            continue;
+        }
+        fprintf(stderr, "fluid verify: %s: %.1f s\n", files[f], util_now() - t0);
+        for (int k = 0; k < n; k++)
+            status = all[nrows + k].pass || status == 2 ? status : 1;
+        nrows += n;
+    }
+    if (all)
+        verify_print(stdout, all, nrows);
+    free(all);
+    for (int i = 0; i < nowned; i++)
+        free(owned[i]);
+    return status;
+}

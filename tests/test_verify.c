@@ -1,0 +1,102 @@
+/*
+ * test_verify.c - the verification cases at small sizes (the full sizes are
+ * `make verify`): each test runs a shipped scene of scenes/verification/
+ * through the same code as `fluid verify` and asserts the rows that the
+ * README states as met, at the README's tolerances.
+ */
+#include "helpers.h"
+
+#include "fluid/verify.h"
+
+static int run(const char *scene, const char *const *sets, int nsets, struct verify_row *rows)
+{
+    char err[768];
+    int n = verify_scene(scene, sets, nsets, rows, VERIFY_MAX_ROWS, err, sizeof err);
+    if (n < 0)
+        print_error("%s\n", err);
+    assert_true(n > 0);
+    for (int i = 0; i < n; i++)
+        print_message("    %s: %s = %.5g (analytic %.5g, error %.3g, tolerance %.3g) %s\n",
+                      rows[i].name, rows[i].quantity, rows[i].measured, rows[i].analytic,
+                      rows[i].error, rows[i].tolerance, rows[i].pass ? "pass" : "FAIL");
+    return n;
+}
+
+/* Poiseuille at nu = 0.1 m^2/s, 40 particles across (the shipped size: it
+ * takes 0.2 simulated seconds): the centre-line speed within 3% of
+ * g H^2 / (8 nu).  Periodic x, no-slip plates, viscosity only. */
+static void test_poiseuille(void **state)
+{
+    (void)state;
+    struct verify_row r[VERIFY_MAX_ROWS];
+    run("scenes/verification/poiseuille_2d_nu01.scene", NULL, 0, r);
+    assert_true(r[0].pass);
+    assert_double_equal(r[0].measured, r[0].analytic, 0.03 * r[0].analytic);
+}
+
+/* The 2D tank at spacing 0.02 (20 x 20 particles): bottom pressure within
+ * 2% of rho0 g H, the corner particles within 2% of the hydrostatic
+ * density, and no two particles closer than a quarter spacing. */
+static void test_hydrostatic_2d(void **state)
+{
+    (void)state;
+    struct verify_row r[VERIFY_MAX_ROWS];
+    const char *sets[] = {"fluid.particle_spacing=0.02", "fluid.kernel_radius=0.06"};
+    assert_int_equal(run("scenes/verification/hydrostatic_2d.scene", sets, 2, r), 4);
+    assert_true(r[1].pass); /* bottom pressure */
+    assert_true(r[2].pass); /* corners */
+    assert_true(r[3].pass); /* min pair distance */
+    /* the slope: the README states 2.5% at full size; 5% here */
+    assert_double_equal(r[0].measured, r[0].analytic, 0.05 * r[0].analytic);
+}
+
+/* The 3D tank at spacing 0.04 (10^3 particles), 2 s: every bottom vertex,
+ * bottom edge and vertical edge within 2% of the hydrostatic density, and
+ * no coincident particles. */
+static void test_hydrostatic_3d_corners(void **state)
+{
+    (void)state;
+    struct verify_row r[VERIFY_MAX_ROWS];
+    const char *sets[] = {"fluid.particle_spacing=0.04", "fluid.kernel_radius=0.08",
+                          "scene.duration=2"};
+    assert_int_equal(run("scenes/verification/hydrostatic_3d.scene", sets, 3, r), 4);
+    assert_true(r[2].pass);
+    assert_true(r[3].pass);
+}
+
+/* The implicit walls, kept for comparison, are measurably wrong in corners:
+ * the verification must see it (else it could not see a regression). */
+static void test_implicit_corners_detected(void **state)
+{
+    (void)state;
+    struct verify_row r[VERIFY_MAX_ROWS];
+    const char *sets[] = {"fluid.particle_spacing=0.02", "fluid.kernel_radius=0.06",
+                          "fluid.boundary=implicit"};
+    run("scenes/verification/hydrostatic_2d.scene", sets, 3, r);
+    assert_false(r[2].pass && r[3].pass);
+}
+
+/* A scene without a case is refused with the file named. */
+static void test_not_a_case(void **state)
+{
+    (void)state;
+    struct verify_row r[VERIFY_MAX_ROWS];
+    char err[768];
+    int n = verify_scene("scenes/dam_break_2d.scene", NULL, 0, r, VERIFY_MAX_ROWS, err,
+                         sizeof err);
+    assert_int_equal(n, -2);
+    assert_non_null(strstr(err, "dam_break_2d.scene"));
+    assert_non_null(strstr(err, "[verify] case"));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_poiseuille),
+        cmocka_unit_test(test_hydrostatic_2d),
+        cmocka_unit_test(test_hydrostatic_3d_corners),
+        cmocka_unit_test(test_implicit_corners_detected),
+        cmocka_unit_test(test_not_a_case),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
