@@ -144,9 +144,11 @@ int bench_main(int argc, char **argv)
     if (json) {
         printf("{\"particles\": %d, \"steps\": %d, \"threads\": %d, \"dim\": %d, "
                "\"neighbours\": \"%s\", \"particle_steps_per_second\": %.6g, "
-               "\"mean_neighbours\": %.4g, \"ms_per_step\": %.4g, \"bytes_per_particle\": %.4g, "
-               "\"phase_ms\": {",
+               "\"mean_neighbours\": %.4g, \"boundary_particles\": %d, "
+               "\"mean_boundary_neighbours\": %.4g, \"ms_per_step\": %.4g, "
+               "\"bytes_per_particle\": %.4g, \"phase_ms\": {",
                n, steps, threads, dim, brute ? "brute" : "grid", pss, st.mean_neighbours,
+               s->B.n, st.mean_boundary_neighbours,
                1e3 * wall / steps, sph_bytes_per_particle(s));
         for (int i = 0; i < PH_COUNT; i++)
             printf("%s\"%s\": %.4g", i ? ", " : "", names[i], 1e3 * s->phase_seconds[i] / steps);
@@ -157,7 +159,9 @@ int bench_main(int argc, char **argv)
                dim, n, steps, threads, threads > 1 ? "s" : "", brute ? "brute-force" : "grid");
         printf("  particle-steps per second  %.3g\n", pss);
         printf("  ms per step                %.2f\n", 1e3 * wall / steps);
-        printf("  mean neighbours            %.1f\n", st.mean_neighbours);
+        printf("  mean neighbours            %.1f fluid + %.1f boundary (%d boundary particles, "
+               "not counted in particle-steps)\n",
+               st.mean_neighbours, st.mean_boundary_neighbours, s->B.n);
         printf("  heap bytes per particle    %.0f\n", sph_bytes_per_particle(s));
         printf("  ms per step by phase      ");
         for (int i = 0; i < PH_COUNT; i++)

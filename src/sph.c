@@ -1222,7 +1222,7 @@ void sph_stats(const struct sph *s, const double *probe_lo, const double *probe_
     st->front_x = -HUGE_VAL;
     double m = s->prm.mass, rho0 = s->prm.rho0;
     double full = 0.9 * s->lattice_neighbours, err_sum = 0, v2max = 0;
-    long nfull = 0, nb = 0;
+    long nfull = 0, nb = 0, nbb = 0;
     int dim = s->prm.dim;
     /* level: equivalent flat-surface height from the particle volume in the
      * probe column, narrowed by 1.5 h from its side walls. */
@@ -1248,6 +1248,7 @@ void sph_stats(const struct sph *s, const double *probe_lo, const double *probe_
         v2max = fmax(v2max, v2);
         st->front_x = fmax(st->front_x, P->x[i]);
         nb += P->nnb[i];
+        nbb += P->bnb[i];
         /* full support: its fluid neighbours plus the share of the kernel
          * the walls cover (rho_wall / rho0 of a lattice's neighbours), so
          * that particles at walls, corners and edges count too */
@@ -1268,6 +1269,7 @@ void sph_stats(const struct sph *s, const double *probe_lo, const double *probe_
     st->v_max = sqrt(v2max);
     st->density_error_mean = nfull ? err_sum / nfull : 0;
     st->mean_neighbours = P->n ? (double)nb / P->n : 0;
+    st->mean_boundary_neighbours = P->n ? (double)nbb / P->n : 0;
     if (P->n == 0)
         st->front_x = NAN;
     st->level = probe_lo ? lo[1] + in_probe * (m / rho0) / area : NAN;

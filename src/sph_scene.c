@@ -343,8 +343,13 @@ static void sph_scene_sample(void *self, double *row)
     if (ss->opt->vtk && ss->opt->outdir_resolved) {
         if (!ss->vtk)
             ss->vtk = vtk_series_open(ss->opt->outdir_resolved);
-        if (ss->vtk)
-            vtk_series_write(ss->vtk, ss->s);
+        if (ss->vtk) {
+            const struct sph_particles *P = &ss->s->P;
+            const struct sph_boundary *B = &ss->s->B;
+            struct vtk_frame f = {ss->s->t, P->n,  P->x,  P->y,  P->z,  P->vx, P->vy, P->vz,
+                                  P->rho,   P->p,  P->id, B->n, B->x, B->y, B->z};
+            vtk_series_write(ss->vtk, &f);
+        }
     }
 }
 

@@ -133,20 +133,43 @@ static double tail_level(struct tail *tl, double target, double hmax)
         tl->status = GSL_ENOMEM;
         return 0;
     }
-    double lo = 0.0, hi = hmax, root = 0.5 * hmax;
-    if (gsl_root_fsolver_set(rs, &f, lo, hi) == GSL_SUCCESS) {
-        for (int it = 0; it < 200; it++) {
-            if (gsl_root_fsolver_iterate(rs))
-                break;
-            root = gsl_root_fsolver_root(rs);
-            lo = gsl_root_fsolver_x_lower(rs);
-            hi = gsl_root_fsolver_x_upper(rs);
-            if (gsl_root_test_interval(lo, hi, 1e-300, 1e-14) == GSL_SUCCESS)
-                break;
-        }
+    double lo = 0.0, hi = hmax, root = NAN;
+    int st = gsl_root_fsolver_set(rs, &f, lo, hi), converged = 0;
+    for (int it = 0; st == GSL_SUCCESS && it < 200 && !converged; it++) {
+        st = gsl_root_fsolver_iterate(rs);
+        root = gsl_root_fsolver_root(rs);
+        lo = gsl_root_fsolver_x_lower(rs);
+        hi = gsl_root_fsolver_x_upper(rs);
+        converged = gsl_root_test_interval(lo, hi, 1e-300, 1e-14) == GSL_SUCCESS;
     }
     gsl_root_fsolver_free(rs);
+    /* a failed or unconverged solve is an error, not a guess */
+    if (!converged && !tl->status)
+        tl->status = st != GSL_SUCCESS ? st : GSL_EMAXITER;
     return root;
+}
+
+static double exact_flow_at(double t, void *params)
+{
+    const struct tower_model *m = params;
+    return tower_flow(m, tower_level_exact(m, t));
+}
+
+int tower_volume_out_exact(const struct tower_model *m, double t0, double t1, double *vol)
+{
+    gsl_set_error_handler_off();
+    *vol = 0;
+    if (!(t1 > t0))
+        return 0;
+    gsl_integration_workspace *ws = gsl_integration_workspace_alloc(1000);
+    if (!ws)
+        return -1;
+    struct tower_model mm = *m;
+    gsl_function f = {exact_flow_at, &mm};
+    double abserr;
+    int st = gsl_integration_qags(&f, t0, t1, 0.0, 1e-12, 1000, ws, vol, &abserr);
+    gsl_integration_workspace_free(ws);
+    return st && st != GSL_EROUND ? -1 : 0;
 }
 
 void tower_solution_free(struct tower_solution *sol)

@@ -87,11 +87,21 @@ static void *tower_create(const struct scene *sc, const struct run_options *o, c
         free(ts);
         return NULL;
     }
-    double SH = ts->m.S * ts->m.H;
+    /* volume balance: the ODE's volume out against the quadrature of the
+     * closed-form flow, accumulated sample to sample */
+    double SH = ts->m.S * ts->m.H, vq = 0;
     for (int i = 0; i < n; i++) {
         double he = tower_level_exact(&ts->m, ts->sol.t[i]);
         ts->h_max_abs_error = fmax(ts->h_max_abs_error, fabs(ts->sol.h[i] - he));
-        double vb = fabs(ts->sol.volume_out[i] - ts->m.S * (ts->m.H - ts->sol.h[i])) / SH;
+        double dv = 0;
+        if (i > 0 && tower_volume_out_exact(&ts->m, ts->sol.t[i - 1], ts->sol.t[i], &dv)) {
+            snprintf(err, cap, "tower: the quadrature of the closed-form flow failed");
+            tower_solution_free(&ts->sol);
+            free(ts);
+            return NULL;
+        }
+        vq += dv;
+        double vb = fabs(ts->sol.volume_out[i] - vq) / SH;
         ts->volume_balance_error = fmax(ts->volume_balance_error, vb);
     }
     return ts;

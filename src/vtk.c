@@ -7,7 +7,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "fluid/sph.h"
 #include "fluid/util.h"
 
 struct vtk_series {
@@ -46,18 +45,19 @@ static int write_pvd(const struct vtk_series *v)
     return util_file_commit(&f);
 }
 
-/* One named scalar array of n doubles. */
-static void scalar_array(FILE *fp, const char *name, const double *a, int n)
+/* One named array: the fluid's n values of a (or zeros), then nb zeros. */
+static void scalar_array(FILE *fp, const char *name, const double *a, int n, int nb)
 {
     fprintf(fp, "        <DataArray type=\"Float64\" Name=\"%s\" format=\"ascii\">\n", name);
     for (int i = 0; i < n; i++)
         fprintf(fp, "%.9g\n", a[i]);
+    for (int i = 0; i < nb; i++)
+        fputs("0\n", fp);
     fprintf(fp, "        </DataArray>\n");
 }
 
-int vtk_series_write(struct vtk_series *v, const struct sph *s)
+int vtk_series_write(struct vtk_series *v, const struct vtk_frame *fr)
 {
-    const struct sph_particles *P = &s->P;
     char path[800];
     if (util_path(path, sizeof path, "%s/particles_%05d.vtu", v->dir, v->frames))
         return -1;
@@ -65,40 +65,50 @@ int vtk_series_write(struct vtk_series *v, const struct sph *s)
     if (util_file_open(&f, path))
         return -1;
     FILE *fp = f.fp;
-    int n = P->n;
+    int n = fr->n, nb = fr->nb > 0 ? fr->nb : 0, all = n + nb;
     fprintf(fp, "<?xml version=\"1.0\"?>\n"
                 "<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
                 "  <UnstructuredGrid>\n"
                 "    <Piece NumberOfPoints=\"%d\" NumberOfCells=\"%d\">\n"
                 "      <Points>\n"
                 "        <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n",
-            n, n);
+            all, all);
     for (int i = 0; i < n; i++)
-        fprintf(fp, "%.9g %.9g %.9g\n", P->x[i], P->y[i], P->z[i]);
+        fprintf(fp, "%.9g %.9g %.9g\n", fr->x[i], fr->y[i], fr->z[i]);
+    for (int i = 0; i < nb; i++)
+        fprintf(fp, "%.9g %.9g %.9g\n", fr->bx[i], fr->by[i], fr->bz[i]);
     fprintf(fp, "        </DataArray>\n      </Points>\n      <Cells>\n"
                 "        <DataArray type=\"Int32\" Name=\"connectivity\" format=\"ascii\">\n");
-    for (int i = 0; i < n; i++)
+    for (int i = 0; i < all; i++)
         fprintf(fp, "%d\n", i);
     fprintf(fp, "        </DataArray>\n"
                 "        <DataArray type=\"Int32\" Name=\"offsets\" format=\"ascii\">\n");
-    for (int i = 0; i < n; i++)
+    for (int i = 0; i < all; i++)
         fprintf(fp, "%d\n", i + 1);
     fprintf(fp, "        </DataArray>\n"
                 "        <DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n");
-    for (int i = 0; i < n; i++)
+    for (int i = 0; i < all; i++)
         fputs("1\n", fp); /* VTK_VERTEX */
     fprintf(fp, "        </DataArray>\n      </Cells>\n"
                 "      <PointData Scalars=\"density\" Vectors=\"velocity\">\n"
                 "        <DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" "
                 "format=\"ascii\">\n");
     for (int i = 0; i < n; i++)
-        fprintf(fp, "%.9g %.9g %.9g\n", P->vx[i], P->vy[i], P->vz[i]);
+        fprintf(fp, "%.9g %.9g %.9g\n", fr->vx[i], fr->vy[i], fr->vz[i]);
+    for (int i = 0; i < nb; i++)
+        fputs("0 0 0\n", fp);
     fprintf(fp, "        </DataArray>\n");
-    scalar_array(fp, "density", P->rho, n);
-    scalar_array(fp, "pressure", P->p, n);
+    scalar_array(fp, "density", fr->rho, n, nb);
+    scalar_array(fp, "pressure", fr->p, n, nb);
     fprintf(fp, "        <DataArray type=\"Int32\" Name=\"id\" format=\"ascii\">\n");
     for (int i = 0; i < n; i++)
-        fprintf(fp, "%d\n", P->id[i]);
+        fprintf(fp, "%d\n", fr->id[i]);
+    for (int i = 0; i < nb; i++)
+        fputs("-1\n", fp);
+    fprintf(fp, "        </DataArray>\n"
+                "        <DataArray type=\"UInt8\" Name=\"boundary\" format=\"ascii\">\n");
+    for (int i = 0; i < all; i++)
+        fputs(i < n ? "0\n" : "1\n", fp);
     fprintf(fp, "        </DataArray>\n      </PointData>\n    </Piece>\n"
                 "  </UnstructuredGrid>\n</VTKFile>\n");
     if (util_file_commit(&f))
@@ -111,7 +121,7 @@ int vtk_series_write(struct vtk_series *v, const struct sph *s)
         v->times = t;
         v->cap = cap;
     }
-    v->times[v->frames++] = s->t;
+    v->times[v->frames++] = fr->t;
     return write_pvd(v);
 }
 

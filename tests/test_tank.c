@@ -109,9 +109,14 @@ static void test_vtk_files(void **state)
     temp_dir(dir, sizeof dir);
     struct vtk_series *vs = vtk_series_open(dir);
     assert_non_null(vs);
-    assert_int_equal(vtk_series_write(vs, s), 0);
-    s->t = 0.5;
-    assert_int_equal(vtk_series_write(vs, s), 0);
+    const struct sph_particles *P = &s->P;
+    /* two boundary particles after the fluid */
+    const double bx[2] = {-0.1, -0.2}, by[2] = {0, 0}, bz[2] = {0, 0};
+    struct vtk_frame f = {0, P->n, P->x, P->y, P->z, P->vx, P->vy, P->vz,
+                          P->rho, P->p, P->id, 2, bx, by, bz};
+    assert_int_equal(vtk_series_write(vs, &f), 0);
+    f.t = 0.5;
+    assert_int_equal(vtk_series_write(vs, &f), 0);
     vtk_series_close(vs);
     char path[300];
     snprintf(path, sizeof path, "%s/vtk/particles_00001.vtu", dir);
@@ -120,8 +125,9 @@ static void test_vtk_files(void **state)
     assert_non_null(strstr(text, "<VTKFile type=\"UnstructuredGrid\""));
     const char *np = between(text, "NumberOfPoints=\"");
     assert_non_null(np);
-    assert_int_equal(atoi(np), 24);
-    /* the points array holds 24 lines of 3 numbers, the velocity 24 x (1 2 3) */
+    assert_int_equal(atoi(np), 26);
+    /* the points array holds 26 lines of 3 numbers (24 fluid, then 2 boundary), the velocity
+     * 24 x (1 2 3) */
     const char *pts = between(text, "<Points>");
     pts = strchr(between(pts, "<DataArray"), '\n') + 1;
     int lines = 0;
@@ -130,7 +136,20 @@ static void test_vtk_files(void **state)
         assert_int_equal(sscanf(q, "%lf %lf %lf", &a, &b, &c), 3);
         lines++;
     }
-    assert_int_equal(lines, 24);
+    assert_int_equal(lines, 26);
+    /* the boundary flag: 24 zeros, then 2 ones */
+    const char *fl = between(text, "Name=\"boundary\"");
+    assert_non_null(fl);
+    fl = strchr(fl, '\n') + 1;
+    int zeros = 0, ones = 0;
+    for (const char *q = fl; *q && strncmp(q, "        </DataArray>", 20); q = strchr(q, '\n') + 1) {
+        zeros += q[0] == '0';
+        ones += q[0] == '1';
+        if (q[0] == '1')
+            assert_int_equal(zeros, 24); /* after every fluid point */
+    }
+    assert_int_equal(zeros, 24);
+    assert_int_equal(ones, 2);
     const char *vel = between(text, "Name=\"velocity\"");
     vel = strchr(vel, '\n') + 1;
     double a, b, c;

@@ -101,9 +101,14 @@ static void drain_errors(const struct tower_model *m, double rtol, double atol, 
     assert_int_equal(tower_solve(m, times, n, rtol, atol, &sol), TOWER_OK);
     *hmax = 0;
     *vbal = 0;
+    double vq = 0; /* the quadrature of the closed-form flow: independent of the ODE */
     for (int i = 0; i < n; i++) {
         *hmax = fmax(*hmax, fabs(sol.h[i] - tower_level_exact(m, times[i])));
-        *vbal = fmax(*vbal, fabs(sol.volume_out[i] - m->S * (m->H - sol.h[i])) / (m->S * m->H));
+        double dv = 0;
+        if (i > 0)
+            assert_int_equal(tower_volume_out_exact(m, times[i - 1], times[i], &dv), 0);
+        vq += dv;
+        *vbal = fmax(*vbal, fabs(sol.volume_out[i] - vq) / (m->S * m->H));
     }
     *terr = fabs(sol.t_empty - T) / T;
     tower_solution_free(&sol);

@@ -172,7 +172,8 @@ struct sph_stats {
     double v_max;
     double front_x;             /* m, largest x of the fluid */
     double level;               /* m, probe level (NAN without a probe) */
-    double mean_neighbours;
+    double mean_neighbours;     /* fluid neighbours per particle */
+    double mean_boundary_neighbours; /* boundary particles per fluid particle */
     double momentum[3];         /* kg m/s */
     double min_pair_distance;   /* m, smallest fluid-fluid distance any density pass saw */
     int particles;

@@ -47,6 +47,11 @@ double tower_jet_range(const struct tower_model *m, double h);   /* D, m */
 double tower_level_exact(const struct tower_model *m, double t); /* h(t), 0 after T */
 double tower_t_empty(const struct tower_model *m);              /* closed form T */
 
+/* The volume out between t0 and t1 as the quadrature (GSL QAGS) of the
+ * closed-form flow Q(h_exact(t)): a check of the ODE's own volume_out that
+ * does not use the ODE.  0 ok, -1 when the quadrature fails. */
+int tower_volume_out_exact(const struct tower_model *m, double t0, double t1, double *vol);
+
 /* Result of the numerical drain.  Arrays have n entries (the sample times). */
 struct tower_solution {
     int n;

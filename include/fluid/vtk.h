@@ -5,17 +5,30 @@
  * each file with its simulated time, so ParaView opens the run as one time
  * series.  Files are ASCII and written atomically; the .pvd is rewritten
  * after every frame so it is complete even if the run stops.
+ *
+ * The static boundary particles follow the fluid's points in the same piece,
+ * with the array `boundary` = 1 (0 for fluid), zero velocity, density and
+ * pressure and id -1, so ParaView can show or threshold them away.
  */
 #ifndef FLUID_VTK_H
 #define FLUID_VTK_H
 
-struct sph;
 struct vtk_series;
+
+/* One frame: plain arrays (the writer does not know the solver). */
+struct vtk_frame {
+    double t;  /* s */
+    int n;     /* fluid particles */
+    const double *x, *y, *z, *vx, *vy, *vz, *rho, *p;
+    const int *id;
+    int nb;    /* boundary particles (may be 0) */
+    const double *bx, *by, *bz;
+};
 
 /* Create <outdir>/vtk/ and start a series. NULL on failure. */
 struct vtk_series *vtk_series_open(const char *outdir);
-/* Write the current particles as the next frame. 0 on success. */
-int vtk_series_write(struct vtk_series *v, const struct sph *s);
+/* Write a frame as the next file of the series. 0 on success. */
+int vtk_series_write(struct vtk_series *v, const struct vtk_frame *f);
 void vtk_series_close(struct vtk_series *v);
 
 #endif
