@@ -55,8 +55,6 @@ struct pts {
 
 static int pts_add(struct pts *s, const double x[3], int col)
 {
-    if (col < 0)
-        col = 0;
     if (s->n == s->cap) {
         int cap = s->cap ? 2 * s->cap : 4096;
         double *p = realloc(s->p, (size_t)cap * 3 * sizeof *p);
@@ -218,12 +216,12 @@ static int64_t cell_key(long a, long b, long c)
            (int64_t)(c & 0x1FFFFF);
 }
 
-static size_t hash_slot(const struct hash *h, int64_t key, int insert)
+/* The slot of key: where it is, or the empty slot where it goes. */
+static size_t hash_slot(const struct hash *h, int64_t key)
 {
     size_t s = (size_t)((uint64_t)key * 0x9E3779B97F4A7C15ull >> 20) & h->mask;
     while (h->head[s] >= 0 && h->key[s] != key)
         s = (s + 1) & h->mask;
-    (void)insert;
     return s;
 }
 
@@ -253,7 +251,7 @@ static int thin(struct pts *p, int dim, double dmin)
         for (int dz = (dim == 3 ? -1 : 0); dz <= (dim == 3 ? 1 : 0) && !close; dz++)
             for (int dy = -1; dy <= 1 && !close; dy++)
                 for (int dx = -1; dx <= 1 && !close; dx++) {
-                    size_t s = hash_slot(&h, cell_key(c[0] + dx, c[1] + dy, c[2] + dz), 0);
+                    size_t s = hash_slot(&h, cell_key(c[0] + dx, c[1] + dy, c[2] + dz));
                     for (int q = h.head[s]; q >= 0 && !close; q = next[q]) {
                         const double *y = p->p + 3 * (size_t)q;
                         double r2 = 0;
@@ -270,7 +268,7 @@ static int thin(struct pts *p, int dim, double dmin)
             p->col[w] = p->col[i];
         }
         int64_t key = cell_key(c[0], c[1], c[2]);
-        size_t s = hash_slot(&h, key, 1);
+        size_t s = hash_slot(&h, key);
         h.key[s] = key;
         next[w] = h.head[s];
         h.head[s] = w;

@@ -30,19 +30,41 @@ static double vnorm3(const double v[3])
     return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
 }
 
-double sph_lattice_mass(int dim, double spacing, double h, double rho0, double *neighbours)
+/* sum over the lattice points x_k of spacing s within the support of
+ * f(|x_k|^2): the lattice sums behind the particle mass and the viscosity
+ * factor.  *count gets the points inside the support other than the origin. */
+static double lattice_sum(int dim, double spacing, double h,
+                          double (*f)(const struct kernel *, double r2), int *count)
 {
     struct kernel k = kernel_make(dim, h);
-    int m = (int)ceil(h / spacing) + 1;
+    int m = (int)ceil(h / spacing) + 1, nb = 0;
     double sum = 0;
-    int nb = 0;
     for (int a = -m; a <= m; a++)
         for (int b = -m; b <= m; b++)
             for (int c = (dim == 3 ? -m : 0); c <= (dim == 3 ? m : 0); c++) {
                 double r2 = spacing * spacing * (double)(a * a + b * b + c * c);
-                sum += kernel_poly6(&k, r2);
+                sum += f(&k, r2);
                 nb += r2 < k.h2 && r2 > 0;
             }
+    if (count)
+        *count = nb;
+    return sum;
+}
+
+static double poly6_of_r2(const struct kernel *k, double r2)
+{
+    return kernel_poly6(k, r2);
+}
+
+static double r2_visc_lap(const struct kernel *k, double r2)
+{
+    return r2 * kernel_visc_lap(k, sqrt(r2));
+}
+
+double sph_lattice_mass(int dim, double spacing, double h, double rho0, double *neighbours)
+{
+    int nb;
+    double sum = lattice_sum(dim, spacing, h, poly6_of_r2, &nb);
     if (neighbours)
         *neighbours = nb;
     return rho0 / sum;
@@ -50,16 +72,7 @@ double sph_lattice_mass(int dim, double spacing, double h, double rho0, double *
 
 double sph_viscosity_lattice_factor(int dim, double spacing, double h, double mass, double rho0)
 {
-    struct kernel k = kernel_make(dim, h);
-    int m = (int)ceil(h / spacing) + 1;
-    double moment = 0;
-    for (int a = -m; a <= m; a++)
-        for (int b = -m; b <= m; b++)
-            for (int c = (dim == 3 ? -m : 0); c <= (dim == 3 ? m : 0); c++) {
-                double r2 = spacing * spacing * (double)(a * a + b * b + c * c);
-                moment += mass / rho0 * r2 * kernel_visc_lap(&k, sqrt(r2));
-            }
-    return 2.0 * dim / moment;
+    return 2.0 * dim / (mass / rho0 * lattice_sum(dim, spacing, h, r2_visc_lap, NULL));
 }
 
 /* ---- particle storage ----------------------------------------------------- */
@@ -1079,7 +1092,8 @@ double sph_dt_limits(const struct sph *s, double *cfl_limit, double *force_limit
     double h = q->h;
     *cfl_limit = q->cfl * h / (q->c + s->v_max);
     *force_limit = s->a_max > 0 ? 0.25 * sqrt(h / s->a_max) : HUGE_VAL;
-    *visc_limit = q->mu > 0 ? 0.125 * h * h * q->rho0 / q->mu : HUGE_VAL;
+    double mu = q->mu * s->visc_lattice; /* the viscosity the force pass applies */
+    *visc_limit = mu > 0 ? 0.125 * h * h * q->rho0 / mu : HUGE_VAL;
     return fmin(*cfl_limit, fmin(*force_limit, *visc_limit));
 }
 
