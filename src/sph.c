@@ -839,7 +839,8 @@ static void pressure_pass(struct sph *s)
  * density it adds, as the implicit walls do with F'(d).  Measured on the 2D
  * column of test_hydrostatic_column (slope of p(depth) against rho0 g):
  * spiky with Akinci's mirror p_b = p_i +42%, spiky with the hydrostatic p_b
- * +22%, poly6 with the mirror +12%, poly6 with the hydrostatic p_b +0.7%.
+ * +22%, poly6 with the mirror +12%, poly6 with the hydrostatic p_b +0.7% (+1.2% once the
+ * viscosity got its lattice factor).
  * The mirror leaves the particles next to a floor without the part of the
  * pressure gradient that the wall's side of their kernel carries.
  * f_b is the collider's friction: 0 a free-slip wall, 1 a no-slip wall with
