@@ -13,6 +13,8 @@
 #   make verify          verification cases against analytic flows
 #   make hdr-check       each public header compiles on its own
 #   make format          clang-format the sources
+#   make install         install (PREFIX=/usr/local, DESTDIR, BINDIR, DATADIR, MANDIR, DOCDIR)
+#   make uninstall       remove every installed file
 #   make clean
 
 SCENE  ?= scenes/water_tower.scene
@@ -20,8 +22,19 @@ ARGS   ?=
 BUILD  ?= build
 SANITIZE ?=
 
+# GNU installation directories; DESTDIR stages an install.
+PREFIX      ?= /usr/local
+prefix      ?= $(PREFIX)
+exec_prefix ?= $(prefix)
+BINDIR      ?= $(exec_prefix)/bin
+DATAROOTDIR ?= $(prefix)/share
+DATADIR     ?= $(DATAROOTDIR)
+MANDIR      ?= $(DATAROOTDIR)/man
+DOCDIR      ?= $(DATAROOTDIR)/doc/fluid
+INSTALL     ?= install
+
 CC     ?= cc
-PKGS   := gsl libpng osmesa inih libcjson cairo
+PKGS   := gsl libpng osmesa inih libcjson cairo zlib
 WARN   := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes \
           -Wwrite-strings -Wundef -Wpointer-arith -Wcast-qual -Wvla
 OPT    ?= -O3 -fno-math-errno
@@ -49,8 +62,9 @@ HDRS     := $(wildcard include/fluid/*.h)
 DEPS_STAMP := .deps-ok
 
 .SECONDARY:
-.PHONY: all deps run study test test-plain test-san bench verify hdr-check format clean
-all: $(BUILD)/fluid
+.PHONY: all deps run study test test-plain test-san bench verify hdr-check format clean \
+        install uninstall man
+all: $(BUILD)/fluid $(BUILD)/fluid.1
 
 # The stamp records a successful check; it is refreshed when the script changes.
 deps: $(DEPS_STAMP)
@@ -60,6 +74,19 @@ $(DEPS_STAMP): scripts/deps.sh
 
 $(BUILD)/fluid: $(MAIN_OBJ) $(BUILD)/libfluid.a | $(DEPS_STAMP)
 	$(CC) -o $@ $^ $(LDLIBS_ALL)
+
+# The binary's last resort for its data when it is neither next to a share
+# folder nor in its checkout (see include/fluid/datadir.h).
+$(BUILD)/datadir.o: CFLAGS_ALL += -DFLUID_DATADIR_DEFAULT='"$(DATADIR)/fluid"'
+
+# The manual page: hand-written, with the key table generated from the binary.
+MAN_DATE = $(shell date -u +%Y-%m-%d)
+$(BUILD)/fluid.1: man/fluid.1.in $(BUILD)/fluid
+	@{ sed -n '1,/^@KEYS@$$/p' $< | sed '$$d'; $(BUILD)/fluid keys --man; sed '1,/^@KEYS@$$/d' $<; } | \
+	    sed -e 's|@VERSION@|$(shell sed -n 's/^#define FLUID_VERSION "\(.*\)"/\1/p' include/fluid/util.h)|' \
+	        -e 's|@DATE@|$(MAN_DATE)|' -e 's|@DATADIR@|$(DATADIR)/fluid|' -e 's|@DOCDIR@|$(DOCDIR)|' > $@.tmp
+	@mv $@.tmp $@
+man: $(BUILD)/fluid.1
 
 $(BUILD)/libfluid.a: $(LIB_OBJ)
 	@rm -f $@
@@ -113,6 +140,33 @@ hdr-check: deps
 format:
 	@command -v clang-format >/dev/null || { echo "make format needs clang-format: apt-get install clang-format"; exit 2; }
 	clang-format -i src/*.c include/fluid/*.h tests/*.c tests/*.h
+
+# What `make install` puts where; uninstall removes exactly this list.
+SCENES_INST  := $(wildcard scenes/*.scene)
+STUDIES_INST := $(wildcard scenes/studies/*.study)
+VERIFY_INST  := $(wildcard scenes/verification/*.scene)
+DOCS_INST    := $(wildcard docs/*.png)
+SHARE        := $(DESTDIR)$(DATADIR)/fluid
+INSTALLED    := $(DESTDIR)$(BINDIR)/fluid $(DESTDIR)$(MANDIR)/man1/fluid.1 \
+                $(addprefix $(SHARE)/,$(SCENES_INST) $(STUDIES_INST) $(VERIFY_INST)) \
+                $(DESTDIR)$(DOCDIR)/README.md $(addprefix $(DESTDIR)$(DOCDIR)/,$(DOCS_INST))
+
+install: $(BUILD)/fluid $(BUILD)/fluid.1
+	$(INSTALL) -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(MANDIR)/man1 $(SHARE)/scenes/studies \
+	    $(SHARE)/scenes/verification $(DESTDIR)$(DOCDIR)/docs
+	$(INSTALL) -m 755 $(BUILD)/fluid $(DESTDIR)$(BINDIR)/fluid
+	$(INSTALL) -m 644 $(BUILD)/fluid.1 $(DESTDIR)$(MANDIR)/man1/fluid.1
+	$(INSTALL) -m 644 $(SCENES_INST) $(SHARE)/scenes/
+	$(INSTALL) -m 644 $(STUDIES_INST) $(SHARE)/scenes/studies/
+	$(INSTALL) -m 644 $(VERIFY_INST) $(SHARE)/scenes/verification/
+	$(INSTALL) -m 644 README.md $(DESTDIR)$(DOCDIR)/README.md
+	$(INSTALL) -m 644 $(DOCS_INST) $(DESTDIR)$(DOCDIR)/docs/
+
+# Only our files, then our folders if they are left empty.
+uninstall:
+	rm -f $(INSTALLED)
+	-rmdir $(SHARE)/scenes/studies $(SHARE)/scenes/verification $(SHARE)/scenes $(SHARE) \
+	    $(DESTDIR)$(DOCDIR)/docs $(DESTDIR)$(DOCDIR) 2>/dev/null
 
 clean:
 	rm -rf build build-san out $(DEPS_STAMP)

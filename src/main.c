@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "fluid/bench.h"
+#include "fluid/datadir.h"
 #include "fluid/runner.h"
 #include "fluid/scene.h"
 #include "fluid/sweep.h"
@@ -33,13 +34,17 @@ static void usage(FILE *fp)
             "              [--neighbours grid|brute] [--json]\n"
             "  fluid verify [SCENE...] [--set ...]  verification cases against their analytic\n"
             "                  answers (default: scenes/verification/*.scene); prints a table\n"
-            "  fluid keys [--markdown]           every scene key, with units and defaults\n"
+            "  fluid keys [--markdown|--man]     every scene key, with units and defaults\n"
+            "  fluid scenes                      the shipped scenes, verification cases and\n"
+            "                                    studies, with what each shows\n"
             "  fluid --help | --version\n"
             "\n"
+            "SCENE and STUDY are a file, or a name found in the working folder and then\n"
+            "among the shipped ones (%s; FLUID_DATADIR overrides).\n"
             "Outputs of run go to out/<scene name>/ (or DIR): summary.json, timeseries.csv,\n"
             "scene.resolved, plots/*.png, frames/frame_NNNNN.png and <scene name>.mp4.\n"
             "Exit status: 0 ok, 1 the run failed, 2 bad usage or a bad scene.\n",
-            FLUID_VERSION);
+            FLUID_VERSION, datadir_path()[0] ? datadir_path() : "none found");
 }
 
 static int bad_usage(const char *msg, const char *arg)
@@ -151,9 +156,18 @@ int main(int argc, char **argv)
         return 0;
     }
     if (!strcmp(cmd, "keys")) {
-        scene_print_keys(stdout, argc > 2 && !strcmp(argv[2], "--markdown"));
+        enum scene_keys_format f = KEYS_TEXT;
+        if (argc > 2 && !strcmp(argv[2], "--markdown"))
+            f = KEYS_MARKDOWN;
+        else if (argc > 2 && !strcmp(argv[2], "--man"))
+            f = KEYS_MAN;
+        else if (argc > 2)
+            return bad_usage("keys: expected --markdown or --man, got", argv[2]);
+        scene_print_keys(stdout, f);
         return 0;
     }
+    if (!strcmp(cmd, "scenes"))
+        return datadir_list(stdout) ? 1 : 0;
     if (!strcmp(cmd, "bench"))
         return bench_main(argc - 1, argv + 1);
     if (!strcmp(cmd, "verify"))
@@ -168,6 +182,10 @@ int main(int argc, char **argv)
     int rc = parse_common(argc, argv, &c, is_run || is_sweep, is_sweep);
     if (rc)
         return rc;
+    char found[1024];
+    if (datadir_find(is_study ? DATADIR_STUDY : DATADIR_SCENE, c.scene, found, sizeof found))
+        return 2;
+    c.scene = found;
     if (is_study)
         return sweep_study_main(c.scene, &c.run, c.jobs);
     if (is_sweep)

@@ -76,8 +76,9 @@ int record_series_write_csv(const struct record_series *ts, const char *path)
     for (int r = 0; r < ts->rows; r++) {
         for (int c = 0; c < ts->ncols; c++) {
             double v = record_series_get(ts, r, c);
+            char num[UTIL_DOUBLE_CHARS];
             if (isfinite(v))
-                fprintf(f.fp, "%s%.17g", c ? "," : "", v);
+                fprintf(f.fp, "%s%s", c ? "," : "", util_fmt_double(num, sizeof num, v));
             else
                 fprintf(f.fp, "%s", c ? "," : ""); /* empty field: no value */
         }
@@ -88,7 +89,7 @@ int record_series_write_csv(const struct record_series *ts, const char *path)
 
 int record_write_json(const cJSON *root, const char *path)
 {
-    /* Numbers were added as %.17g raw text by record_json_add. */
+    /* Numbers were added as shortest round-trip text by record_json_add. */
     char *text = cJSON_Print(root);
     if (!text) {
         fprintf(stderr, "fluid: out of memory printing %s\n", path);
@@ -109,7 +110,6 @@ cJSON *record_json_add(cJSON *obj, const char *name, double v)
 {
     if (!isfinite(v))
         return cJSON_AddNullToObject(obj, name);
-    char buf[40];
-    snprintf(buf, sizeof buf, "%.17g", v);
-    return cJSON_AddRawToObject(obj, name, buf);
+    char buf[UTIL_DOUBLE_CHARS];
+    return cJSON_AddRawToObject(obj, name, util_fmt_double(buf, sizeof buf, v));
 }

@@ -417,6 +417,7 @@ static const char *const wall_names[] = {"+x", "-x", "+z", "-z", NULL};
 static const char *const color_names[] = {"speed", "pressure", "density", "none", NULL};
 static const char *const proj_names[] = {"auto", "perspective", "orthographic", NULL};
 static const char *const boundary_names[] = {"particles", "implicit", NULL};
+static const char *const vtk_format_names[] = {"ascii", "binary", NULL};
 /* index = bit mask of the axes (x 1, y 2, z 4) */
 static const char *const axes_names[] = {"none", "x", "y", "x y", "z", "x z", "y z", "x y z", NULL};
 static const char *const verify_names[] = {"none", "hydrostatic", "still_water", "poiseuille",
@@ -590,6 +591,8 @@ static const struct key_def keys[] = {
      "the analytic answer `fluid verify` compares the run with"},
     {"output", "vtk", T_BOOL, OU(vtk), "false", 0, 0, 0, K_SPH, NULL, "",
      "write vtk/particles_NNNNN.vtu and particles.pvd"},
+    {"output", "vtk_format", T_ENUM, OU(vtk_format), "ascii", 0, 0, 0, K_SPH, vtk_format_names,
+     "", "ascii (text) or binary (raw appended, about 2.5x smaller)"},
 };
 #define NKEYS (sizeof keys / sizeof keys[0])
 
@@ -824,9 +827,13 @@ static int apply_set(struct raw *r, const char *assign, struct scene_error *err)
     if (hash) {
         *hash = '\0';
         char *end;
+        errno = 0;
         long n = strtol(hash + 1, &end, 10);
-        if (*end || n < 1) {
-            set_err(err, "--set %s: expected SECTION#N.KEY=VALUE with N >= 1", assign);
+        /* Range-checked before the conversion to int: collider#4294967297
+         * must not wrap round to collider 1. */
+        if (end == hash + 1 || *end || errno == ERANGE || n < 1 || n > 1000000) {
+            set_err(err, "--set %s: expected SECTION#N.KEY=VALUE with 1 <= N <= 1000000",
+                    assign);
             return -1;
         }
         only = (int)n - 1;
@@ -1216,7 +1223,15 @@ done:
 
 /* ---- writing ---------------------------------------------------------------- */
 
-static int g_digits = 17; /* %.17g in scene.resolved; fewer for humans */
+static int g_digits = 0; /* 0: shortest round-trip (scene.resolved); 10 for humans */
+
+static void format_number(char *buf, size_t cap, double v)
+{
+    if (g_digits)
+        snprintf(buf, cap, "%.*g", g_digits, v == 0.0 ? 0.0 : v);
+    else
+        util_fmt_double(buf, cap, v);
+}
 
 static void format_value(const struct key_def *k, const char *base, int dim, char *buf,
                          size_t cap)
@@ -1228,7 +1243,7 @@ static void format_value(const struct key_def *k, const char *base, int dim, cha
         if (isnan(v))
             snprintf(buf, cap, "%s", (k->flags & F_AUTO) ? "auto" : "unset");
         else
-            snprintf(buf, cap, "%.*g", g_digits, v);
+            format_number(buf, cap, v);
         break;
     }
     case T_INT:
@@ -1243,8 +1258,11 @@ static void format_value(const struct key_def *k, const char *base, int dim, cha
             break;
         }
         size_t m = 0;
-        for (int i = 0; i < n && m < cap; i++)
-            m += (size_t)snprintf(buf + m, cap - m, "%s%.*g", i ? " " : "", g_digits, v[i]);
+        for (int i = 0; i < n && m < cap; i++) {
+            char num[UTIL_DOUBLE_CHARS];
+            format_number(num, sizeof num, v[i]);
+            m += (size_t)snprintf(buf + m, cap - m, "%s%s", i ? " " : "", num);
+        }
         break;
     }
     case T_STR:
@@ -1334,33 +1352,65 @@ void scene_print(const struct scene *sc, FILE *fp)
             sc->scene.dim);
     g_digits = 10;
     write_all(sc, fp, 1);
-    g_digits = 17;
+    g_digits = 0;
 }
 
-void scene_print_keys(FILE *fp, int markdown)
+/* Text for a roff line: backslashes escaped, a leading '.' or '\'' guarded. */
+static void roff_put(FILE *fp, const char *s)
+{
+    if (*s == '.' || *s == '\'')
+        fputs("\\&", fp);
+    for (; *s; s++) {
+        if (*s == '\\')
+            fputs("\\e", fp);
+        else if (*s == '-')
+            fputs("\\-", fp);
+        else
+            fputc(*s, fp);
+    }
+}
+
+void scene_print_keys(FILE *fp, enum scene_keys_format format)
 {
     char exp[256];
     const char *last = "";
     for (size_t j = 0; j < NKEYS; j++) {
         const struct key_def *k = &keys[j];
         if (strcmp(k->section, last)) {
-            if (markdown)
+            if (format == KEYS_MARKDOWN)
                 fprintf(fp, "\n**[%s]**\n\n| key | unit | default | kinds | meaning |\n"
                             "| --- | --- | --- | --- | --- |\n",
                         k->section);
+            else if (format == KEYS_MAN)
+                fprintf(fp, ".SS [%s]\n", k->section);
             else
                 fprintf(fp, "\n[%s]\n", k->section);
             last = k->section;
         }
         describe_expected(k, 3, exp, sizeof exp);
         const char *kinds = k->kinds == K_ALL ? "all" : (k->kinds == K_TOWER ? "tower" : "sph");
-        if (markdown)
+        if (format == KEYS_MARKDOWN) {
             fprintf(fp, "| `%s` | %s | %s | %s | %s |\n", k->key, k->unit[0] ? k->unit : "-",
                     k->def ? (strcmp(k->def, "unset") ? k->def : "-") : "**required**", kinds,
                     k->help);
-        else
+        } else if (format == KEYS_MAN) {
+            fputs(".TP\n.B ", fp);
+            roff_put(fp, k->key);
+            fputs("\n", fp);
+            roff_put(fp, k->help);
+            fputs(".\nUnit: ", fp);
+            roff_put(fp, k->unit[0] ? k->unit : "none");
+            fputs("; default: ", fp);
+            roff_put(fp, k->def ? k->def : "required");
+            fputs("; scene kinds: ", fp);
+            roff_put(fp, kinds);
+            fputs("; expects ", fp);
+            roff_put(fp, exp);
+            fputs(".\n", fp);
+        } else {
             fprintf(fp, "  %-24s %-8s %-14s %s (%s; %s)\n", k->key, k->unit[0] ? k->unit : "-",
                     k->def ? k->def : "required", k->help, kinds, exp);
+        }
     }
 }
 
@@ -1397,7 +1447,7 @@ static void section_json(const struct scene *sc, cJSON *obj, const char *name, c
             int n = k->type == T_RGB ? 3 : sc->scene.dim;
             for (int i = 0; i < n; i++) {
                 char buf[40];
-                snprintf(buf, sizeof buf, "%.17g", v[i]);
+                util_fmt_double(buf, sizeof buf, v[i]);
                 cJSON_AddItemToArray(a, cJSON_CreateRaw(buf));
             }
             break;

@@ -342,7 +342,8 @@ static void sph_scene_sample(void *self, double *row)
     ss->nsamples_taken++;
     if (ss->opt->vtk && ss->opt->outdir_resolved) {
         if (!ss->vtk)
-            ss->vtk = vtk_series_open(ss->opt->outdir_resolved);
+            ss->vtk = vtk_series_open(ss->opt->outdir_resolved,
+                                      ss->sc->output.vtk_format ? VTK_BINARY : VTK_ASCII);
         if (ss->vtk) {
             const struct sph_particles *P = &ss->s->P;
             const struct sph_boundary *B = &ss->s->B;

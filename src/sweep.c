@@ -26,6 +26,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "fluid/datadir.h"
 #include "fluid/plot.h"
 #include "fluid/runner.h"
 #include "fluid/scene.h"
@@ -353,7 +354,10 @@ static int write_tables(struct variant *vs, int n, const struct sweep_vary *vary
         for (int h = 0; h < nh; h++) {
             double x = headline(&vs[i], heads[h]);
             if (isfinite(x)) {
-                fprintf(csv.fp, "%s%.17g", h ? "," : "", x);
+                {
+                    char num[UTIL_DOUBLE_CHARS];
+                    fprintf(csv.fp, "%s%s", h ? "," : "", util_fmt_double(num, sizeof num, x));
+                }
                 fprintf(md.fp, " %.4g |", x);
             } else {
                 fprintf(csv.fp, "%s", h ? "," : "");
@@ -793,5 +797,10 @@ int sweep_study_main(const char *path, const struct run_options *o, int jobs)
         vary[i] = st.vary[i];
     for (int i = 0; i < st.nset; i++)
         sets[i] = st.set[i];
-    return sweep_main(st.scene, sets, st.nset, vary, st.nvary, o, jobs);
+    char scene[1024];
+    if (datadir_find(DATADIR_SCENE, st.scene, scene, sizeof scene)) {
+        fprintf(stderr, "%s: the study's scene \"%s\" was not found\n", path, st.scene);
+        return 2;
+    }
+    return sweep_main(scene, sets, st.nset, vary, st.nvary, o, jobs);
 }

@@ -1,9 +1,13 @@
 /*
  * util.c - checked allocation, wall-clock time, atomic output files.
  */
+#define _GNU_SOURCE /* mkostemps */
 #include "fluid/util.h"
 
 #include <errno.h>
+#include <fcntl.h>
+#include <float.h>
+#include <math.h>
 #include <stdarg.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -42,17 +46,36 @@ int util_path(char *dst, size_t cap, const char *fmt, ...)
     return (n < 0 || (size_t)n >= cap) ? -1 : 0;
 }
 
+/* The temporary sits next to the target (same file system, so rename is
+ * atomic), is hidden and ends in ".tmp" so it never looks like a finished
+ * output, and has a unique name created with O_EXCL | O_NOFOLLOW: a symlink
+ * planted in the output folder cannot redirect it, and two runs sharing a
+ * folder do not write into each other's temporaries. */
 int util_file_open(struct util_file *f, const char *path)
 {
     memset(f, 0, sizeof *f);
+    const char *slash = strrchr(path, '/');
+    int dirlen = slash ? (int)(slash - path + 1) : 0;
+    const char *base = slash ? slash + 1 : path;
     if (util_path(f->path, sizeof f->path, "%s", path) ||
-        util_path(f->tmp, sizeof f->tmp, "%s.tmp", path)) {
+        util_path(f->tmp, sizeof f->tmp, "%.*s.%s.XXXXXX.tmp", dirlen, path, base)) {
         fprintf(stderr, "fluid: path too long: %s\n", path);
+        f->tmp[0] = '\0';
         return -1;
     }
-    f->fp = fopen(f->tmp, "wb");
+    int fd = mkostemps(f->tmp, 4, O_NOFOLLOW | O_CLOEXEC);
+    if (fd < 0) {
+        fprintf(stderr, "fluid: cannot write %s: %s\n", path, strerror(errno));
+        f->tmp[0] = '\0';
+        return -1;
+    }
+    (void)fchmod(fd, 0644); /* mkstemp makes 0600; outputs are for sharing */
+    f->fp = fdopen(fd, "wb");
     if (!f->fp) {
-        fprintf(stderr, "fluid: cannot write %s: %s\n", f->tmp, strerror(errno));
+        fprintf(stderr, "fluid: cannot write %s: %s\n", path, strerror(errno));
+        close(fd);
+        remove(f->tmp);
+        f->tmp[0] = '\0';
         return -1;
     }
     return 0;
@@ -61,19 +84,27 @@ int util_file_open(struct util_file *f, const char *path)
 int util_file_commit(struct util_file *f)
 {
     int bad = ferror(f->fp);
-    if (fclose(f->fp) != 0)
+    if (fflush(f->fp) != 0)
         bad = 1;
+    int err = bad ? EIO : 0;
+    if (fclose(f->fp) != 0) {
+        bad = 1;
+        err = errno;
+    }
     f->fp = NULL;
     if (bad) {
-        fprintf(stderr, "fluid: error writing %s\n", f->tmp);
+        fprintf(stderr, "fluid: error writing %s: %s\n", f->path, strerror(err ? err : EIO));
         remove(f->tmp);
+        f->tmp[0] = '\0';
         return -1;
     }
     if (rename(f->tmp, f->path) != 0) {
         fprintf(stderr, "fluid: cannot rename %s to %s: %s\n", f->tmp, f->path, strerror(errno));
         remove(f->tmp);
+        f->tmp[0] = '\0';
         return -1;
     }
+    f->tmp[0] = '\0';
     return 0;
 }
 
@@ -84,6 +115,27 @@ void util_file_abort(struct util_file *f)
     f->fp = NULL;
     if (f->tmp[0])
         remove(f->tmp);
+    f->tmp[0] = '\0';
+}
+
+char *util_fmt_double(char *buf, size_t cap, double v)
+{
+    if (v == 0.0) /* also -0: "-0" is noise in a results file */
+        v = 0.0;
+    if (!isfinite(v)) {
+        snprintf(buf, cap, "%s", isnan(v) ? "nan" : v > 0 ? "inf" : "-inf");
+        return buf;
+    }
+    /* A normal double carries 53 bits, so every decimal of at most 15
+     * significant digits reads back to a unique double and %.15g is the
+     * shortest form whenever any form of <= 15 digits round-trips; otherwise
+     * 16, and 17 always does.  Subnormals carry fewer bits: search them all. */
+    for (int digits = fabs(v) < DBL_MIN ? 1 : 15; digits <= 17; digits++) {
+        snprintf(buf, cap, "%.*g", digits, v);
+        if (digits == 17 || strtod(buf, NULL) == v)
+            break;
+    }
+    return buf;
 }
 
 int util_mkdirs(const char *path)

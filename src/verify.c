@@ -30,6 +30,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fluid/datadir.h"
 #include "fluid/scene.h"
 #include "fluid/sph.h"
 #include "fluid/sph_scene.h"
@@ -348,15 +349,25 @@ int verify_main(int argc, char **argv)
         else if (argv[i][0] == '-') {
             fprintf(stderr, "fluid verify: unknown option %s\n(see fluid --help)\n", argv[i]);
             return 2;
-        } else if (nfiles < 64)
-            files[nfiles++] = argv[i];
+        } else if (nowned < 64) {
+            char found[1024];
+            if (datadir_find(DATADIR_SCENE, argv[i], found, sizeof found) ||
+                !(owned[nowned] = strdup(found))) {
+                for (int k = 0; k < nowned; k++)
+                    free(owned[k]);
+                return 2;
+            }
+            files[nfiles++] = owned[nowned++];
+        }
     }
     if (nfiles == 0) {
-        const char *dir = "scenes/verification";
-        DIR *d = opendir(dir);
+        char dir[1100];
+        DIR *d = NULL;
+        if (util_path(dir, sizeof dir, "%s/scenes/verification", datadir_path()) == 0)
+            d = opendir(dir);
         if (!d) {
-            fprintf(stderr, "fluid verify: cannot open %s (run from the source tree, or name "
-                            "the scenes)\n",
+            fprintf(stderr, "fluid verify: cannot open %s (set FLUID_DATADIR, or name the "
+                            "scenes)\n",
                     dir);
             return 2;
         }

@@ -9,6 +9,7 @@
 #include <float.h>
 
 #include "fluid/record.h"
+#include "fluid/util.h"
 
 /* Awkward doubles: thirds, tiny, huge, negative zero neighbours, integers. */
 static const double values[] = {1.0 / 3.0, 2.0 / 3.0, 1e-300, 6.02214076e23, -0.1,
@@ -84,6 +85,44 @@ static void test_json_round_trip(void **state)
     rmdir(dir);
 }
 
+/* The shortest round-trip text: exact for every double, and short. */
+static void test_shortest_double(void **state)
+{
+    (void)state;
+    char b[UTIL_DOUBLE_CHARS];
+    assert_string_equal(util_fmt_double(b, sizeof b, 9.81), "9.81");
+    assert_string_equal(util_fmt_double(b, sizeof b, 0.0004), "0.0004");
+    assert_string_equal(util_fmt_double(b, sizeof b, -9.81), "-9.81");
+    assert_string_equal(util_fmt_double(b, sizeof b, 1000), "1000");
+    assert_string_equal(util_fmt_double(b, sizeof b, -0.0), "0");
+    assert_string_equal(util_fmt_double(b, sizeof b, 0.1 + 0.2), "0.30000000000000004");
+    assert_string_equal(util_fmt_double(b, sizeof b, 1e-300), "1e-300");
+    /* Random bit patterns over the whole range, and values near 1: each
+     * reads back exactly, and no shorter %g form would. */
+    unsigned long long x = 88172645463325252ULL;
+    for (int i = 0; i < 200000; i++) {
+        x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+        double v;
+        if (i % 2) {
+            memcpy(&v, &x, sizeof v);
+            if (!isfinite(v))
+                continue;
+        } else {
+            v = 1.0 + (double)(x >> 11) * 0x1p-53 * 10.0;
+        }
+        util_fmt_double(b, sizeof b, v);
+        assert_true(strtod(b, NULL) == v || (v == 0.0 && strtod(b, NULL) == 0.0));
+        char shorter[UTIL_DOUBLE_CHARS];
+        int digits = 0;
+        for (const char *c = b; *c && *c != 'e'; c++)
+            digits += *c >= '0' && *c <= '9';
+        if (digits > 1 && digits <= 17) {
+            snprintf(shorter, sizeof shorter, "%.*g", digits - 1, v);
+            assert_false(strtod(shorter, NULL) == v && strlen(shorter) < strlen(b));
+        }
+    }
+}
+
 static void test_series_columns(void **state)
 {
     (void)state;
@@ -107,6 +146,7 @@ int main(void)
         cmocka_unit_test(test_csv_round_trip),
         cmocka_unit_test(test_json_round_trip),
         cmocka_unit_test(test_series_columns),
+        cmocka_unit_test(test_shortest_double),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

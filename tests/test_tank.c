@@ -11,6 +11,8 @@
 #include "fluid/tower.h"
 #include "fluid/vtk.h"
 
+#include <zlib.h>
+
 static void test_cd_of_synthetic_flow(void **state)
 {
     (void)state;
@@ -107,7 +109,7 @@ static void test_vtk_files(void **state)
     assert_int_equal(sph_add_block(s, blo, bhi, v), 4 * 3 * 2);
     assert_int_equal(sph_update_density(s), 0);
     temp_dir(dir, sizeof dir);
-    struct vtk_series *vs = vtk_series_open(dir);
+    struct vtk_series *vs = vtk_series_open(dir, VTK_ASCII);
     assert_non_null(vs);
     const struct sph_particles *P = &s->P;
     /* two boundary particles after the fluid */
@@ -173,12 +175,172 @@ static void test_vtk_files(void **state)
     assert_int_equal(system(cmd), 0);
 }
 
+/* Read a whole binary file; its size in *len. */
+static char *read_bytes(const char *path, size_t *len)
+{
+    FILE *fp = fopen(path, "rb");
+    if (!fp)
+        return NULL;
+    fseek(fp, 0, SEEK_END);
+    long n = ftell(fp);
+    fseek(fp, 0, SEEK_SET);
+    char *b = malloc((size_t)n + 1);
+    if (b && fread(b, 1, (size_t)n, fp) != (size_t)n) {
+        free(b);
+        b = NULL;
+    }
+    if (b)
+        b[n] = '\0';
+    fclose(fp);
+    *len = (size_t)n;
+    return b;
+}
+
+/* A reader for VTK's appended raw encoding with vtkZLibDataCompressor,
+ * written from the format's description: the array's offset attribute
+ * counts bytes after the '_' that opens <AppendedData>; there a header of
+ * UInt64 [blocks, block size, last block size, compressed sizes...] precedes
+ * the deflated blocks.  Returns the inflated values (malloc'd) and their
+ * size in *bytes, or NULL. */
+static char *appended_array(const char *file, size_t len, const char *name, const char *type,
+                            uint64_t *bytes)
+{
+    const char *tag = file;
+    if (name) {
+        char key[80];
+        snprintf(key, sizeof key, "Name=\"%s\"", name);
+        const char *a = strstr(file, key);
+        if (!a)
+            return NULL;
+        tag = a;
+        while (tag > file && strncmp(tag, "<DataArray", 10))
+            tag--;
+    } else {
+        tag = strstr(strstr(file, "<Points>"), "<DataArray");
+    }
+    char want[80];
+    snprintf(want, sizeof want, "type=\"%s\"", type);
+    const char *close = strchr(tag, '>');
+    const char *t = strstr(tag, want);
+    const char *fmt = strstr(tag, "format=\"appended\"");
+    const char *off = strstr(tag, "offset=\"");
+    const char *data = strstr(file, "<AppendedData encoding=\"raw\">");
+    if (!t || t > close || !fmt || fmt > close || !off || off > close || !data ||
+        !strstr(file, "compressor=\"vtkZLibDataCompressor\"") ||
+        !strstr(file, "header_type=\"UInt64\""))
+        return NULL;
+    data = strchr(data, '_') + 1;
+    size_t o = strtoull(off + 8, NULL, 10);
+    uint64_t h[4];
+    if ((size_t)(data - file) + o + sizeof h > len)
+        return NULL;
+    memcpy(h, data + o, sizeof h);
+    if (h[0] != 1 || (size_t)(data - file) + o + sizeof h + h[3] > len)
+        return NULL;
+    char *out = malloc(h[1] + 1);
+    uLongf n = (uLongf)h[1];
+    if (!out || uncompress((Bytef *)out, &n, (const Bytef *)data + o + sizeof h, (uLong)h[3]) !=
+                    Z_OK ||
+        n != h[1]) {
+        free(out);
+        return NULL;
+    }
+    *bytes = n;
+    return out;
+}
+
+static void test_vtk_binary(void **state)
+{
+    (void)state;
+    /* 300 fluid particles with varied values, and 4 boundary particles. */
+    enum { N = 300, NB = 4 };
+    double x[N], y[N], z[N], vx[N], vy[N], vz[N], rho[N], p[N];
+    int id[N];
+    for (int i = 0; i < N; i++) {
+        x[i] = 0.01 * i + 1e-7, y[i] = sin(i), z[i] = -0.5 * i;
+        vx[i] = cos(i), vy[i] = 1.0 / (i + 1), vz[i] = -i;
+        rho[i] = 1000 + 0.123456789 * i, p[i] = 9810 * sin(0.1 * i);
+        id[i] = 7 * i;
+    }
+    const double bx[NB] = {-1, -2, -3, -4}, by[NB] = {0.5, 0.25, 0, 0}, bz[NB] = {0};
+    struct vtk_frame f = {0.25, N, x, y, z, vx, vy, vz, rho, p, id, NB, bx, by, bz};
+    char dir[2][128];
+    size_t size[2];
+    for (int fmt = 0; fmt < 2; fmt++) {
+        temp_dir(dir[fmt], sizeof dir[fmt]);
+        struct vtk_series *vs = vtk_series_open(dir[fmt], fmt ? VTK_BINARY : VTK_ASCII);
+        assert_non_null(vs);
+        assert_int_equal(vtk_series_write(vs, &f), 0);
+        vtk_series_close(vs);
+        char path[300];
+        snprintf(path, sizeof path, "%s/vtk/particles_00000.vtu", dir[fmt]);
+        char *b = read_bytes(path, &size[fmt]);
+        assert_non_null(b);
+        free(b);
+    }
+    char path[300];
+    snprintf(path, sizeof path, "%s/vtk/particles_00000.vtu", dir[1]);
+    size_t len;
+    char *b = read_bytes(path, &len);
+    assert_non_null(b);
+    assert_non_null(strstr(b, "NumberOfPoints=\"304\""));
+    uint64_t bytes;
+    char *vel = appended_array(b, len, "velocity", "Float32", &bytes);
+    assert_non_null(vel);
+    assert_int_equal(bytes, 304 * 3 * sizeof(float));
+    char *den = appended_array(b, len, "density", "Float32", &bytes);
+    assert_non_null(den);
+    assert_int_equal(bytes, 304 * sizeof(float));
+    char *ids = appended_array(b, len, "id", "Int32", &bytes);
+    assert_non_null(ids);
+    char *flag = appended_array(b, len, "boundary", "UInt8", &bytes);
+    assert_non_null(flag);
+    assert_int_equal(bytes, 304);
+    for (int i = 0; i < 304; i++) {
+        float v[3], r;
+        int32_t k;
+        memcpy(v, vel + 12 * i, sizeof v);
+        memcpy(&r, den + 4 * i, sizeof r);
+        memcpy(&k, ids + 4 * i, sizeof k);
+        int fluid = i < N;
+        /* exact to float precision: the value cast to float */
+        assert_true(v[0] == (fluid ? (float)vx[i] : 0.0f));
+        assert_true(v[1] == (fluid ? (float)vy[i] : 0.0f));
+        assert_true(v[2] == (fluid ? (float)vz[i] : 0.0f));
+        assert_true(r == (fluid ? (float)rho[i] : 0.0f));
+        assert_int_equal(k, fluid ? 7 * i : -1);
+        assert_int_equal((unsigned char)flag[i], fluid ? 0 : 1);
+    }
+    /* the points: the unnamed array of <Points> */
+    char *pts = appended_array(b, len, NULL, "Float32", &bytes);
+    assert_non_null(pts);
+    assert_int_equal(bytes, 304 * 3 * sizeof(float));
+    float pt[3];
+    memcpy(pt, pts + 12 * 301, sizeof pt);
+    assert_true(pt[0] == -2.0f && pt[1] == 0.25f && pt[2] == 0.0f);
+    memcpy(pt, pts + 12 * 17, sizeof pt);
+    assert_true(pt[0] == (float)x[17] && pt[1] == (float)y[17] && pt[2] == (float)z[17]);
+    const char tail[] = "\n  </AppendedData>\n</VTKFile>\n";
+    assert_true(len > sizeof tail && !memcmp(b + len - (sizeof tail - 1), tail, sizeof tail - 1));
+    free(vel), free(den), free(ids), free(flag), free(pts);
+    free(b);
+    print_message("vtk: ascii %zu bytes, binary %zu bytes (%.2fx smaller)\n", size[0], size[1],
+                  (double)size[0] / (double)size[1]);
+    assert_true(size[1] * 2 < size[0]);
+    for (int fmt = 0; fmt < 2; fmt++) {
+        char cmd[300];
+        snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir[fmt]);
+        assert_int_equal(system(cmd), 0);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_cd_of_synthetic_flow),
         cmocka_unit_test(test_finalize_recovers_cd),
         cmocka_unit_test(test_vtk_files),
+        cmocka_unit_test(test_vtk_binary),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

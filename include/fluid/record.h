@@ -1,8 +1,9 @@
 /*
  * record.h - the run's record files: timeseries.csv and summary.json.
  *
- * Numbers are written with round-trip precision (%.17g), so a reader gets
- * the exact doubles back.  Both files are written under a temporary name and
+ * Numbers are written in the shortest text that reads back to the same
+ * double (util_fmt_double: 9.81, not 9.8100000000000005), so a reader gets
+ * the exact doubles back and a person can read them.  Both files are written under a temporary name and
  * renamed when complete (util_file_*).  summary.json is built with cJSON.
  */
 #ifndef FLUID_RECORD_H
@@ -30,8 +31,9 @@ double record_series_get(const struct record_series *ts, int row, int col);
 /* Write header + rows as CSV (atomically). 0 on success. */
 int record_series_write_csv(const struct record_series *ts, const char *path);
 
-/* Add a number to a cJSON object as "%.17g" text (cJSON's own printer
- * accepts 15 digits when they match within one ulp, which is not exact);
+/* Add a number to a cJSON object as its shortest round-trip text (cJSON's
+ * own printer accepts 15 digits when they match within one ulp, which is
+ * not exact);
  * non-finite values become null.  Returns the item or NULL. */
 struct cJSON *record_json_add(struct cJSON *obj, const char *name, double v);
 

@@ -129,7 +129,8 @@ struct scene_camera {
 };
 
 struct scene_output {
-    int vtk; /* bool */
+    int vtk;        /* bool */
+    int vtk_format; /* enum vtk_format: 0 ascii, 1 binary */
 };
 
 enum scene_verify_case { VERIFY_NONE, VERIFY_HYDROSTATIC, VERIFY_STILL_WATER, VERIFY_POISEUILLE,
@@ -175,8 +176,9 @@ void scene_write_resolved(const struct scene *sc, FILE *fp);
 void scene_print(const struct scene *sc, FILE *fp);
 
 /* Print the key reference (section, key, type, unit, default, meaning), as
- * text or as Markdown tables (for the README). */
-void scene_print_keys(FILE *fp, int markdown);
+ * text, as Markdown tables (for the README) or as roff (for fluid.1). */
+enum scene_keys_format { KEYS_TEXT, KEYS_MARKDOWN, KEYS_MAN };
+void scene_print_keys(FILE *fp, enum scene_keys_format format);
 
 const char *scene_kind_name(int kind);
 

@@ -22,8 +22,9 @@ void *fluid_alloc(size_t n, size_t size, const char *what);
 /* Monotonic wall-clock seconds. */
 double util_now(void);
 
-/* A file written under "<path>.tmp" and renamed to <path> by
- * util_file_commit; util_file_abort removes the temporary. */
+/* A file written under a unique hidden temporary next to <path>
+ * (".<name>.XXXXXX.tmp", created O_EXCL | O_NOFOLLOW) and renamed to <path>
+ * by util_file_commit; util_file_abort removes the temporary. */
 struct util_file {
     FILE *fp;
     char path[1024];
@@ -32,6 +33,12 @@ struct util_file {
 int util_file_open(struct util_file *f, const char *path);
 int util_file_commit(struct util_file *f);
 void util_file_abort(struct util_file *f);
+
+/* The shortest text that strtod reads back to exactly v (%g style, at most
+ * 17 significant digits: 9.81, 0.0004, 0.1 + 0.2 = 0.30000000000000004);
+ * -0 is written as 0.  buf needs UTIL_DOUBLE_CHARS bytes.  Returns buf. */
+#define UTIL_DOUBLE_CHARS 32
+char *util_fmt_double(char *buf, size_t cap, double v);
 
 /* mkdir -p; 0 on success. */
 int util_mkdirs(const char *path);

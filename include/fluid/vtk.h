@@ -3,8 +3,10 @@
  * (vtk/particles_NNNNN.vtu: points as VTK_VERTEX cells, with velocity,
  * density and pressure) per frame, and a particles.pvd collection naming
  * each file with its simulated time, so ParaView opens the run as one time
- * series.  Files are ASCII and written atomically; the .pvd is rewritten
- * after every frame so it is complete even if the run stops.
+ * series.  Files are ASCII (the default, readable as text) or binary (raw
+ * appended data, Float32 values; measured about 2.5x smaller), and written
+ * atomically; the .pvd is rewritten after every frame so it is complete even
+ * if the run stops.
  *
  * The static boundary particles follow the fluid's points in the same piece,
  * with the array `boundary` = 1 (0 for fluid), zero velocity, density and
@@ -25,8 +27,10 @@ struct vtk_frame {
     const double *bx, *by, *bz;
 };
 
+enum vtk_format { VTK_ASCII, VTK_BINARY };
+
 /* Create <outdir>/vtk/ and start a series. NULL on failure. */
-struct vtk_series *vtk_series_open(const char *outdir);
+struct vtk_series *vtk_series_open(const char *outdir, enum vtk_format format);
 /* Write a frame as the next file of the series. 0 on success. */
 int vtk_series_write(struct vtk_series *v, const struct vtk_frame *f);
 void vtk_series_close(struct vtk_series *v);
