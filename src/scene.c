@@ -592,7 +592,7 @@ static const struct key_def keys[] = {
     {"output", "vtk", T_BOOL, OU(vtk), "false", 0, 0, 0, K_SPH, NULL, "",
      "write vtk/particles_NNNNN.vtu and particles.pvd"},
     {"output", "vtk_format", T_ENUM, OU(vtk_format), "ascii", 0, 0, 0, K_SPH, vtk_format_names,
-     "", "ascii (text) or binary (raw appended, about 2.5x smaller)"},
+     "", "ascii (text) or binary (zlib-compressed appended data, about 4x smaller)"},
 };
 #define NKEYS (sizeof keys / sizeof keys[0])
 
