@@ -120,21 +120,25 @@ void util_file_abort(struct util_file *f)
 
 char *util_fmt_double(char *buf, size_t cap, double v)
 {
+    char text[UTIL_DOUBLE_CHARS];
     if (v == 0.0) /* also -0: "-0" is noise in a results file */
         v = 0.0;
     if (!isfinite(v)) {
-        snprintf(buf, cap, "%s", isnan(v) ? "nan" : v > 0 ? "inf" : "-inf");
-        return buf;
+        snprintf(text, sizeof text, "%s", isnan(v) ? "nan" : v > 0 ? "inf" : "-inf");
+    } else {
+        /* A normal double carries 53 bits, so every decimal of at most 15
+         * significant digits reads back to a unique double and %.15g is the
+         * shortest form whenever any form of <= 15 digits round-trips;
+         * otherwise 16, and 17 always does.  Subnormals carry fewer bits:
+         * search them all. */
+        for (int digits = fabs(v) < DBL_MIN ? 1 : 15; digits <= 17; digits++) {
+            snprintf(text, sizeof text, "%.*g", digits, v);
+            if (digits == 17 || strtod(text, NULL) == v)
+                break;
+        }
     }
-    /* A normal double carries 53 bits, so every decimal of at most 15
-     * significant digits reads back to a unique double and %.15g is the
-     * shortest form whenever any form of <= 15 digits round-trips; otherwise
-     * 16, and 17 always does.  Subnormals carry fewer bits: search them all. */
-    for (int digits = fabs(v) < DBL_MIN ? 1 : 15; digits <= 17; digits++) {
-        snprintf(buf, cap, "%.*g", digits, v);
-        if (digits == 17 || strtod(buf, NULL) == v)
-            break;
-    }
+    if (buf && cap)
+        snprintf(buf, cap, "%s", text);
     return buf;
 }
 
