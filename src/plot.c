@@ -243,6 +243,11 @@ void plot_draw(cairo_t *cr, const struct plot_spec *p, double x0, double y0, dou
     cairo_restore(cr);
 }
 
+static cairo_status_t write_fp(void *closure, const unsigned char *data, unsigned int len)
+{
+    return fwrite(data, 1, len, closure) == len ? CAIRO_STATUS_SUCCESS : CAIRO_STATUS_WRITE_ERROR;
+}
+
 int plot_write_png(const struct plot_spec *p, int w, int h, const char *path)
 {
     cairo_surface_t *surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h);
@@ -251,13 +256,16 @@ int plot_write_png(const struct plot_spec *p, int w, int h, const char *path)
     cairo_paint(cr);
     plot_draw(cr, p, 0, 0, w, h);
     cairo_destroy(cr);
-    char tmp[1100];
+    struct util_file f;
     int rc = -1;
-    if (util_path(tmp, sizeof tmp, "%s.tmp", path) == 0 &&
-        cairo_surface_write_to_png(surf, tmp) == CAIRO_STATUS_SUCCESS)
-        rc = rename(tmp, path) == 0 ? 0 : -1;
+    if (util_file_open(&f, path) == 0) {
+        if (cairo_surface_write_to_png_stream(surf, write_fp, f.fp) == CAIRO_STATUS_SUCCESS)
+            rc = util_file_commit(&f);
+        else
+            util_file_abort(&f);
+    }
     if (rc)
-        fprintf(stderr, "fluid: cannot write %s\n", path), remove(tmp);
+        fprintf(stderr, "fluid: cannot write %s\n", path);
     cairo_surface_destroy(surf);
     return rc;
 }

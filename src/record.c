@@ -100,6 +100,7 @@ int record_write_json(const cJSON *root, const char *path)
         free(text);
         return -1;
     }
+    f.durable = 1; /* the summary says how the run ended: it must survive a crash */
     fputs(text, f.fp);
     fputc('\n', f.fp);
     free(text);

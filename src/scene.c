@@ -589,6 +589,8 @@ static const struct key_def keys[] = {
 
     {"verify", "case", T_ENUM, VE(kind), "none", 0, 0, 0, K_SPH, verify_names, "",
      "the analytic answer `fluid verify` compares the run with"},
+    {"output", "checkpoint", T_NUM, OU(checkpoint), "60", 0, 1e9, 0, K_SPH, NULL, "s",
+     "wall seconds between checkpoints (fluid resume DIR); 0 = none"},
     {"output", "vtk", T_BOOL, OU(vtk), "false", 0, 0, 0, K_SPH, NULL, "",
      "write vtk/particles_NNNNN.vtu and particles.pvd"},
     {"output", "vtk_format", T_ENUM, OU(vtk_format), "ascii", 0, 0, 0, K_SPH, vtk_format_names,

@@ -14,6 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fluid/checkpoint.h"
 #include "fluid/util.h"
 
 /* Cells of side h / K searched +-K around a particle: K = 2 scans (5/6)^3 =
@@ -82,9 +83,15 @@ static int particles_reserve(struct sph *s, int need)
     struct sph_particles *P = &s->P;
     if (need <= P->cap)
         return 0;
-    int cap = P->cap ? P->cap : 1024;
-    while (cap < need)
-        cap *= 2;
+    if (need < 0 || need > SPH_MAX_PARTICLES) {
+        fprintf(stderr, "fluid: %d particles exceed the limit of %d\n", need, SPH_MAX_PARTICLES);
+        return -1;
+    }
+    /* Doubling in 64 bits, clamped to the limit: an int would overflow. */
+    long long grow = P->cap ? P->cap : 1024;
+    while (grow < need)
+        grow *= 2;
+    int cap = (int)(grow < SPH_MAX_PARTICLES ? grow : SPH_MAX_PARTICLES);
     double **arrs[] = {&P->x, &P->y, &P->z, &P->vx, &P->vy, &P->vz,
                        &P->ax, &P->ay, &P->az, &P->rho, &P->p, &s->spare, &P->rho_wall,
                        &s->xs[0], &s->xs[1], &s->xs[2]};
@@ -245,16 +252,22 @@ int sph_add_block(struct sph *s, const double lo[3], const double hi[3], const d
 {
     double sp = s->prm.spacing;
     int n[3] = {1, 1, 1};
+    double want = 1;
     for (int d = 0; d < s->prm.dim; d++) {
-        n[d] = (int)floor((hi[d] - lo[d]) / sp + 1e-9);
-        if (n[d] < 1)
-            n[d] = 1;
+        double c = floor((hi[d] - lo[d]) / sp + 1e-9);
+        c = c < 1 ? 1 : c;
+        want *= c;
+        if (want > SPH_MAX_PARTICLES) { /* checked in double: the counts may not fit an int */
+            fprintf(stderr, "fluid: a block of more than %d particles\n", SPH_MAX_PARTICLES);
+            return -1;
+        }
+        n[d] = (int)c;
     }
     long total = (long)n[0] * n[1] * n[2];
     if (s->auto_max_speed)
         s->prm.max_speed = fmax(s->prm.max_speed, s->prm.c + 2.0 * vnorm3(v) +
                                                       (s->prm.max_speed - s->prm.c));
-    if (total > 50000000L || particles_reserve(s, s->P.n + (int)total))
+    if (total > SPH_MAX_PARTICLES - s->P.n || particles_reserve(s, s->P.n + (int)total))
         return -1;
     int added = 0;
     for (int k = 0; k < n[2]; k++)
@@ -1201,6 +1214,8 @@ int sph_step(struct sph *s, double dt, char *err, size_t cap)
 int sph_advance(struct sph *s, double t_end, char *err, size_t cap)
 {
     while (s->t < t_end) {
+        if (s->should_stop && s->should_stop())
+            return SPH_STOPPED;
         double dt;
         if (!isnan(s->prm.dt_fixed)) {
             dt = s->prm.dt_fixed;
@@ -1307,3 +1322,78 @@ void sph_filter(struct sph *s, int (*keep)(const struct sph *, const double x[3]
     P->n = w;
 }
 
+
+/* ---- checkpoint -------------------------------------------------------------- */
+
+/* What evolves: time and counters, the colliders (a tank's orifice opens),
+ * every particle array a step reads before writing it (positions,
+ * velocities, and the last pass's fields the dt limits and the statistics
+ * read), in the current (grid-sorted) order.  The boundary particles are a
+ * function of the colliders and are rebuilt; the grid and the neighbour
+ * lists are rebuilt by the next step. */
+int sph_save(const struct sph *s, struct ckpt *c)
+{
+    const struct sph_particles *P = &s->P;
+    CKPT_PUT(c, s->t);
+    CKPT_PUT(c, s->steps);
+    CKPT_PUT(c, s->dt_last);
+    CKPT_PUT(c, s->v_max);
+    CKPT_PUT(c, s->a_max);
+    CKPT_PUT(c, s->removed_domain);
+    CKPT_PUT(c, s->removed_sink);
+    CKPT_PUT(c, s->outflow_volume);
+    CKPT_PUT(c, s->min_pair_distance);
+    CKPT_PUT(c, s->phase_seconds);
+    CKPT_PUT(c, s->prm.max_speed);
+    CKPT_PUT(c, s->ncol);
+    ckpt_put(c, s->col, sizeof s->col[0] * (size_t)s->ncol);
+    CKPT_PUT(c, P->n);
+    size_t n = (size_t)P->n;
+    const double *d[] = {P->x, P->y, P->z, P->vx, P->vy, P->vz, P->ax, P->ay, P->az,
+                         P->rho, P->p, P->rho_wall};
+    for (size_t a = 0; a < sizeof d / sizeof d[0]; a++)
+        ckpt_put(c, d[a], n * sizeof(double));
+    const int *iv[] = {P->nnb, P->bnb, P->id};
+    for (size_t a = 0; a < sizeof iv / sizeof iv[0]; a++)
+        ckpt_put(c, iv[a], n * sizeof(int));
+    for (int k = 0; k < 3 && s->prm.xsph > 0; k++)
+        ckpt_put(c, s->xs[k], n * sizeof(double));
+    return c->bad ? -1 : 0;
+}
+
+int sph_load(struct sph *s, struct ckpt *c)
+{
+    struct sph_particles *P = &s->P;
+    CKPT_GET(c, s->t);
+    CKPT_GET(c, s->steps);
+    CKPT_GET(c, s->dt_last);
+    CKPT_GET(c, s->v_max);
+    CKPT_GET(c, s->a_max);
+    CKPT_GET(c, s->removed_domain);
+    CKPT_GET(c, s->removed_sink);
+    CKPT_GET(c, s->outflow_volume);
+    CKPT_GET(c, s->min_pair_distance);
+    CKPT_GET(c, s->phase_seconds);
+    CKPT_GET(c, s->prm.max_speed);
+    int ncol = -1;
+    CKPT_GET(c, ncol);
+    if (c->bad || ncol != s->ncol)
+        return -1; /* not this scene's colliders */
+    ckpt_get(c, s->col, sizeof s->col[0] * (size_t)ncol);
+    int n = -1;
+    CKPT_GET(c, n);
+    if (c->bad || n < 0 || n > SPH_MAX_PARTICLES || particles_reserve(s, n))
+        return -1;
+    P->n = n;
+    double *d[] = {P->x, P->y, P->z, P->vx, P->vy, P->vz, P->ax, P->ay, P->az,
+                   P->rho, P->p, P->rho_wall};
+    for (size_t a = 0; a < sizeof d / sizeof d[0]; a++)
+        ckpt_get(c, d[a], (size_t)n * sizeof(double));
+    int *iv[] = {P->nnb, P->bnb, P->id};
+    for (size_t a = 0; a < sizeof iv / sizeof iv[0]; a++)
+        ckpt_get(c, iv[a], (size_t)n * sizeof(int));
+    for (int k = 0; k < 3 && s->prm.xsph > 0; k++)
+        ckpt_get(c, s->xs[k], (size_t)n * sizeof(double));
+    s->boundary_dirty = 1;
+    return c->bad ? -1 : 0;
+}

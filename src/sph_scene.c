@@ -18,6 +18,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fluid/checkpoint.h"
 #include "fluid/film.h"
 #include "fluid/overlay.h"
 #include "fluid/plot.h"
@@ -25,6 +26,7 @@
 #include "fluid/render.h"
 #include "fluid/runner.h"
 #include "fluid/scene.h"
+#include "fluid/signals.h"
 #include "fluid/sph.h"
 #include "fluid/sph_film.h"
 #include "fluid/sph_scene.h"
@@ -143,15 +145,15 @@ static void add_taylor_green(struct sph *s, int first, const struct scene_block 
     }
 }
 
-struct sph *sph_create_from_scene(const struct scene *sc, char *err, size_t cap)
+/* The simulation's domain: [domain], or the bounds of everything finite
+ * with a margin of 2 h. */
+static void scene_domain(const struct scene *sc, const struct sph_params *prm, double lo[3],
+                         double hi[3])
 {
-    struct sph_params prm;
-    sph_params_from_scene(&prm, sc);
-    int dim = prm.dim;
-    double lo[3], hi[3];
+    int dim = prm->dim;
     if (sc->domain.present) {
-        memcpy(lo, sc->domain.min, sizeof lo);
-        memcpy(hi, sc->domain.max, sizeof hi);
+        memcpy(lo, sc->domain.min, 3 * sizeof *lo);
+        memcpy(hi, sc->domain.max, 3 * sizeof *hi);
     } else {
         /* The bounds of everything finite, with a margin of 2 h. */
         for (int d = 0; d < 3; d++) {
@@ -178,10 +180,19 @@ struct sph *sph_create_from_scene(const struct scene *sc, char *err, size_t cap)
             }
         }
         for (int d = 0; d < dim; d++) {
-            lo[d] -= 2 * prm.h;
-            hi[d] += 2 * prm.h;
+            lo[d] -= 2 * prm->h;
+            hi[d] += 2 * prm->h;
         }
     }
+}
+
+struct sph *sph_create_from_scene(const struct scene *sc, char *err, size_t cap)
+{
+    struct sph_params prm;
+    sph_params_from_scene(&prm, sc);
+    int dim = prm.dim;
+    double lo[3], hi[3];
+    scene_domain(sc, &prm, lo, hi);
     struct sph *s = sph_create(&prm, lo, hi, err, cap);
     if (!s)
         return NULL;
@@ -253,6 +264,7 @@ static void *sph_scene_create(const struct scene *sc, const struct run_options *
         return NULL;
     }
     ss->s->brute = o->brute_neighbours;
+    ss->s->should_stop = signals_pending;
     ss->particles0 = ss->s->P.n;
     ss->nframes = (int)floor(sc->scene.duration * sc->scene.fps + 1e-9) + 1;
     ss->wall0 = util_now();
@@ -311,7 +323,7 @@ static int sph_scene_advance(void *self, double t, char *err, size_t cap)
     return rc;
 }
 
-static void sph_scene_sample(void *self, double *row)
+static int sph_scene_sample(void *self, double *row, char *err, size_t cap)
 {
     struct sph_scene *ss = self;
     const struct scene *sc = ss->sc;
@@ -344,14 +356,17 @@ static void sph_scene_sample(void *self, double *row)
         if (!ss->vtk)
             ss->vtk = vtk_series_open(ss->opt->outdir_resolved,
                                       ss->sc->output.vtk_format ? VTK_BINARY : VTK_ASCII);
-        if (ss->vtk) {
-            const struct sph_particles *P = &ss->s->P;
-            const struct sph_boundary *B = &ss->s->B;
-            struct vtk_frame f = {ss->s->t, P->n,  P->x,  P->y,  P->z,  P->vx, P->vy, P->vz,
-                                  P->rho,   P->p,  P->id, B->n, B->x, B->y, B->z};
-            vtk_series_write(ss->vtk, &f);
+        const struct sph_particles *P = &ss->s->P;
+        const struct sph_boundary *B = &ss->s->B;
+        struct vtk_frame f = {ss->s->t, P->n,  P->x,  P->y,  P->z,  P->vx, P->vy, P->vz,
+                              P->rho,   P->p,  P->id, B->n, B->x, B->y, B->z};
+        if (!ss->vtk || vtk_series_write(ss->vtk, &f)) {
+            snprintf(err, cap, "writing the VTK file of t = %g s into %s/vtk failed", ss->s->t,
+                     ss->opt->outdir_resolved);
+            return -1;
         }
     }
+    return 0;
 }
 
 static int sph_scene_draw(void *self, struct render *r, struct frame_hud *hud)
@@ -498,6 +513,120 @@ static int sph_scene_nsamples(void *self)
     return ((struct sph_scene *)self)->nframes;
 }
 
+/* Before anything is allocated: the particles the blocks make, the cells
+ * of the grid over the domain, the boundary particles of the colliders'
+ * surfaces (layers down to h), and the bytes of all three. */
+static void sph_scene_estimate(const struct scene *sc, struct run_estimate *e)
+{
+    struct sph_params prm;
+    sph_params_from_scene(&prm, sc);
+    int dim = prm.dim;
+    double sp = prm.spacing, h = prm.h;
+    memset(e, 0, sizeof *e);
+    for (int i = 0; i < sc->nblocks; i++) {
+        double n = 1;
+        for (int d = 0; d < dim; d++)
+            n *= fmax(1, floor((sc->blocks[i].max[d] - sc->blocks[i].min[d]) / sp + 1e-9));
+        e->particles += n;
+    }
+    double lo[3], hi[3];
+    scene_domain(sc, &prm, lo, hi);
+    e->cells = 1;
+    for (int d = 0; d < dim; d++)
+        e->cells *= floor((hi[d] - lo[d]) / h) + 1;
+    if (prm.boundary == SPH_BOUNDARY_PARTICLES) {
+        double layers = ceil(h / sp) + 1;
+        for (int i = 0; i < sc->ncolliders; i++) {
+            struct collider c;
+            collider_from_scene(&c, &sc->colliders[i], dim);
+            double a[3], b[3], area = 0;
+            if (!collider_bounds(&c, a, b)) { /* a plane: its section of the domain */
+                memcpy(a, lo, sizeof a);
+                memcpy(b, hi, sizeof b);
+                area = 1;
+                double big = 0;
+                for (int d = 0; d < dim; d++)
+                    big = fmax(big, b[d] - a[d]);
+                for (int d = 0; d < dim - 1; d++)
+                    area *= big;
+            } else { /* the surface of its bounding box, both sides of a tank's walls */
+                double L[3] = {1, 1, 1};
+                for (int d = 0; d < dim; d++)
+                    L[d] = b[d] - a[d];
+                area = dim == 2 ? 2 * (L[0] + L[1]) : 2 * (L[0] * L[1] + L[1] * L[2] + L[0] * L[2]);
+                if (c.shape == SHAPE_TANK)
+                    area *= 2;
+            }
+            e->boundary_particles += area / pow(sp, dim - 1) * layers;
+        }
+    }
+    double nb = 0;
+    sph_lattice_mass(dim, sp, h, prm.rho0, &nb);
+    double lists = (ceil(1.4 * nb) + 1 + ceil(0.75 * nb) + 4) * sizeof(int);
+    /* 16 double arrays, 4 int arrays and the lists per particle, allocated
+     * in powers of two (up to 2x); 2 ints per cell (+1 with boundary
+     * particles); 4 doubles and an int per boundary particle. */
+    double cap = e->particles > 1024 ? pow(2, ceil(log2(e->particles))) : 1024;
+    e->bytes = cap * (16 * sizeof(double) + 4 * sizeof(int) + lists) +
+               e->cells * (e->boundary_particles > 0 ? 3 : 2) * sizeof(int) +
+               e->boundary_particles * (4 * sizeof(double) + sizeof(int));
+}
+
+/* Particles that leave the domain are deleted (sinks take theirs on
+ * purpose): losing more than RUN_LOST_FRACTION of the fluid that way is a
+ * result to distrust. */
+static int sph_scene_warning(void *self, char *msg, size_t cap)
+{
+    struct sph_scene *ss = self;
+    long lost = ss->s->removed_domain;
+    if (ss->particles0 <= 0 || (double)lost <= RUN_LOST_FRACTION * ss->particles0)
+        return 0;
+    snprintf(msg, cap,
+             "%ld of %d particles (%.1f%%) left the domain and were deleted (more than %g%%): "
+             "enlarge [domain] or close the walls",
+             lost, ss->particles0, 100.0 * (double)lost / ss->particles0,
+             100 * RUN_LOST_FRACTION);
+    return 1;
+}
+
+static int sph_scene_save(void *self, struct ckpt *c)
+{
+    struct sph_scene *ss = self;
+    CKPT_PUT(c, ss->particles0);
+    CKPT_PUT(c, ss->derr_max_run);
+    CKPT_PUT(c, ss->derr_mean_sum);
+    CKPT_PUT(c, ss->mean_nb_sum);
+    CKPT_PUT(c, ss->nsamples_taken);
+    CKPT_PUT(c, ss->t_front_far);
+    CKPT_PUT(c, ss->tank); /* plain data */
+    const double *times;
+    int frames = vtk_series_frames(ss->vtk, &times);
+    ckpt_put_array(c, times, (size_t)frames, sizeof *times);
+    return sph_save(ss->s, c);
+}
+
+static int sph_scene_load(void *self, struct ckpt *c)
+{
+    struct sph_scene *ss = self;
+    CKPT_GET(c, ss->particles0);
+    CKPT_GET(c, ss->derr_max_run);
+    CKPT_GET(c, ss->derr_mean_sum);
+    CKPT_GET(c, ss->mean_nb_sum);
+    CKPT_GET(c, ss->nsamples_taken);
+    CKPT_GET(c, ss->t_front_far);
+    CKPT_GET(c, ss->tank);
+    size_t frames = 0;
+    double *times = ckpt_get_array(c, &frames, sizeof *times, 100000000);
+    int rc = c->bad ? -1 : 0;
+    if (!rc && frames > 0) {
+        ss->vtk = vtk_series_open(ss->opt->outdir_resolved,
+                                  ss->sc->output.vtk_format ? VTK_BINARY : VTK_ASCII);
+        rc = !ss->vtk || vtk_series_restore(ss->vtk, (int)frames, times) ? -1 : 0;
+    }
+    free(times);
+    return rc ? rc : sph_load(ss->s, c);
+}
+
 const struct sim_ops sph_scene_ops = {
     .kind = "sph",
     .create = sph_scene_create,
@@ -515,4 +644,8 @@ const struct sim_ops sph_scene_ops = {
     .finalize = sph_scene_finalize,
     .summary = sph_scene_summary,
     .plots = sph_scene_plots,
+    .warning = sph_scene_warning,
+    .estimate = sph_scene_estimate,
+    .save = sph_scene_save,
+    .load = sph_scene_load,
 };

@@ -698,7 +698,7 @@ int sweep_main(const char *scene, const char *const *sets, int nsets, const char
             char mp4[800], logp[800];
             snprintf(mp4, sizeof mp4, "%s/sweep.mp4", outdir);
             snprintf(logp, sizeof logp, "%s/ffmpeg.log", outdir);
-            int vs = video_encode(fdir, sc->scene.fps, mp4, logp);
+            int vs = video_encode(fdir, sc->scene.fps, nf, mp4, logp);
             if (vs == VIDEO_OK && !o->quiet)
                 printf("video: %s\n", mp4);
             else if (vs != VIDEO_OK)

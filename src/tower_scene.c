@@ -12,6 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fluid/checkpoint.h"
 #include "fluid/plot.h"
 #include "fluid/record.h"
 #include "fluid/runner.h"
@@ -163,8 +164,10 @@ static double current_level(const struct tower_scene *ts)
     return tower_level_exact(&ts->m, ts->t);
 }
 
-static void tower_sample(void *self, double *row)
+static int tower_sample(void *self, double *row, char *err, size_t cap)
 {
+    (void)err;
+    (void)cap;
     struct tower_scene *ts = self;
     int i = ts->cur;
     double h = ts->sol.h[i];
@@ -175,6 +178,7 @@ static void tower_sample(void *self, double *row)
     row[4] = tower_flow(&ts->m, h);
     row[5] = tower_jet_range(&ts->m, h);
     row[6] = ts->sol.volume_out[i];
+    return 0;
 }
 
 static int tower_draw(void *self, struct render *r, struct frame_hud *hud)
@@ -293,6 +297,24 @@ out:
     return rc;
 }
 
+/* The drain is solved whole at creation (deterministic), so a checkpoint is
+ * only where the schedule stands. */
+static int tower_save(void *self, struct ckpt *c)
+{
+    struct tower_scene *ts = self;
+    CKPT_PUT(c, ts->cur);
+    CKPT_PUT(c, ts->t);
+    return c->bad ? -1 : 0;
+}
+
+static int tower_load(void *self, struct ckpt *c)
+{
+    struct tower_scene *ts = self;
+    CKPT_GET(c, ts->cur);
+    CKPT_GET(c, ts->t);
+    return c->bad || ts->cur < 0 || ts->cur >= ts->sol.n ? -1 : 0;
+}
+
 const struct sim_ops tower_scene_ops = {
     .kind = "tower",
     .create = tower_create,
@@ -309,4 +331,6 @@ const struct sim_ops tower_scene_ops = {
     .draw = tower_draw,
     .summary = tower_summary,
     .plots = tower_plots,
+    .save = tower_save,
+    .load = tower_load,
 };

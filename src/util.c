@@ -16,6 +16,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "fluid/signals.h"
+
 void *fluid_alloc(size_t n, size_t size, const char *what)
 {
     if (n == 0 || size == 0)
@@ -51,30 +53,61 @@ int util_path(char *dst, size_t cap, const char *fmt, ...)
  * output, and has a unique name created with O_EXCL | O_NOFOLLOW: a symlink
  * planted in the output folder cannot redirect it, and two runs sharing a
  * folder do not write into each other's temporaries. */
-int util_file_open(struct util_file *f, const char *path)
+int util_temp_next_to(const char *path, char *tmp, size_t cap, int *slot)
 {
-    memset(f, 0, sizeof *f);
     const char *slash = strrchr(path, '/');
     int dirlen = slash ? (int)(slash - path + 1) : 0;
     const char *base = slash ? slash + 1 : path;
-    if (util_path(f->path, sizeof f->path, "%s", path) ||
-        util_path(f->tmp, sizeof f->tmp, "%.*s.%s.XXXXXX.tmp", dirlen, path, base)) {
+    *slot = -1;
+    if (util_path(tmp, cap, "%.*s.%s.XXXXXX.tmp", dirlen, path, base)) {
         fprintf(stderr, "fluid: path too long: %s\n", path);
-        f->tmp[0] = '\0';
+        tmp[0] = '\0';
         return -1;
     }
-    int fd = mkostemps(f->tmp, 4, O_NOFOLLOW | O_CLOEXEC);
+    int fd = mkostemps(tmp, 4, O_NOFOLLOW | O_CLOEXEC);
     if (fd < 0) {
         fprintf(stderr, "fluid: cannot write %s: %s\n", path, strerror(errno));
-        f->tmp[0] = '\0';
+        tmp[0] = '\0';
         return -1;
     }
     (void)fchmod(fd, 0644); /* mkstemp makes 0600; outputs are for sharing */
+    *slot = signals_track(tmp);
+    return fd;
+}
+
+void util_sync_dir(const char *path)
+{
+    char dir[1100];
+    const char *slash = strrchr(path, '/');
+    if (util_path(dir, sizeof dir, "%.*s", slash ? (int)(slash - path) : 1,
+                  slash ? path : "."))
+        return;
+    if (!dir[0])
+        snprintf(dir, sizeof dir, "/");
+    int fd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (fd >= 0) {
+        (void)fsync(fd);
+        close(fd);
+    }
+}
+
+int util_file_open(struct util_file *f, const char *path)
+{
+    memset(f, 0, sizeof *f);
+    f->slot = -1;
+    if (util_path(f->path, sizeof f->path, "%s", path)) {
+        fprintf(stderr, "fluid: path too long: %s\n", path);
+        return -1;
+    }
+    int fd = util_temp_next_to(path, f->tmp, sizeof f->tmp, &f->slot);
+    if (fd < 0)
+        return -1;
     f->fp = fdopen(fd, "wb");
     if (!f->fp) {
         fprintf(stderr, "fluid: cannot write %s: %s\n", path, strerror(errno));
         close(fd);
         remove(f->tmp);
+        signals_untrack(f->slot);
         f->tmp[0] = '\0';
         return -1;
     }
@@ -87,7 +120,11 @@ int util_file_commit(struct util_file *f)
     if (fflush(f->fp) != 0)
         bad = 1;
     int err = bad ? EIO : 0;
-    if (fclose(f->fp) != 0) {
+    if (!bad && f->durable && fsync(fileno(f->fp)) != 0) {
+        bad = 1;
+        err = errno;
+    }
+    if (fclose(f->fp) != 0 && !bad) {
         bad = 1;
         err = errno;
     }
@@ -95,16 +132,21 @@ int util_file_commit(struct util_file *f)
     if (bad) {
         fprintf(stderr, "fluid: error writing %s: %s\n", f->path, strerror(err ? err : EIO));
         remove(f->tmp);
+        signals_untrack(f->slot);
         f->tmp[0] = '\0';
         return -1;
     }
     if (rename(f->tmp, f->path) != 0) {
         fprintf(stderr, "fluid: cannot rename %s to %s: %s\n", f->tmp, f->path, strerror(errno));
         remove(f->tmp);
+        signals_untrack(f->slot);
         f->tmp[0] = '\0';
         return -1;
     }
+    signals_untrack(f->slot);
     f->tmp[0] = '\0';
+    if (f->durable)
+        util_sync_dir(f->path);
     return 0;
 }
 
@@ -115,6 +157,7 @@ void util_file_abort(struct util_file *f)
     f->fp = NULL;
     if (f->tmp[0])
         remove(f->tmp);
+    signals_untrack(f->slot);
     f->tmp[0] = '\0';
 }
 

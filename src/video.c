@@ -8,13 +8,21 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "fluid/signals.h"
 #include "fluid/util.h"
 
 /* Run argv with stdout to out_fd (-1 = /dev/null) and stderr to err_fd (-1 =
- * /dev/null); return the exit status, 127 when it could not be started. */
+ * /dev/null); return the exit status, 127 when it could not be started,
+ * VIDEO_CHILD_INTERRUPTED when a signal asked the run to stop (the child is
+ * then stopped).  The child gets its own process group, so the terminal's
+ * Ctrl-C reaches only us and we decide, and dies with us if we are killed
+ * (PR_SET_PDEATHSIG), so it is never orphaned. */
+#define VIDEO_CHILD_INTERRUPTED 1000
 static int run_child(const char *const argv[], int out_fd, int err_fd)
 {
     /* execvp takes char *const[] for historical reasons and does not write
@@ -25,10 +33,17 @@ static int run_child(const char *const argv[], int out_fd, int err_fd)
         n++;
     memcpy(args, argv, n * sizeof *args);
     args[n] = NULL;
+    pid_t parent = getpid();
     pid_t pid = fork();
     if (pid < 0)
         return 127;
     if (pid == 0) {
+        setpgid(0, 0);
+        prctl(PR_SET_PDEATHSIG, SIGKILL);
+        if (getppid() != parent)
+            _exit(127); /* the parent died before the prctl */
+        signal(SIGINT, SIG_DFL);
+        signal(SIGTERM, SIG_DFL);
         int null = open("/dev/null", O_RDWR);
         dup2(null, 0);
         dup2(out_fd >= 0 ? out_fd : null, 1);
@@ -36,10 +51,21 @@ static int run_child(const char *const argv[], int out_fd, int err_fd)
         execvp(args[0], args);
         _exit(127);
     }
-    int st;
-    while (waitpid(pid, &st, 0) < 0)
-        if (errno != EINTR)
+    signals_set_child(pid);
+    int st, stopped = 0;
+    while (waitpid(pid, &st, 0) < 0) {
+        if (errno != EINTR) {
+            signals_set_child(0);
             return 127;
+        }
+        if (signals_pending() && !stopped) {
+            kill(pid, SIGKILL);
+            stopped = 1;
+        }
+    }
+    signals_set_child(0);
+    if (stopped)
+        return VIDEO_CHILD_INTERRUPTED;
     return WIFEXITED(st) ? WEXITSTATUS(st) : 128;
 }
 
@@ -49,36 +75,107 @@ int video_have_ffmpeg(void)
     return run_child(argv, -1, -1) == 0;
 }
 
-int video_encode(const char *frames_dir, double fps, const char *out_mp4, const char *log_path)
+/* ffmpeg's log at -loglevel error holds only errors: any line is one (the
+ * Debian build exits 0 after "Error writing trailer ... No space left on
+ * device"). */
+static int log_has_errors(const char *log_path)
+{
+    FILE *fp = fopen(log_path, "r");
+    if (!fp)
+        return 0;
+    int c, any = 0;
+    while ((c = fgetc(fp)) != EOF)
+        if (c != '\n' && c != ' ' && c != '\r') {
+            any = 1;
+            break;
+        }
+    fclose(fp);
+    return any;
+}
+
+int video_encode(const char *frames_dir, double fps, int expected_frames, const char *out_mp4,
+                 const char *log_path)
 {
     if (!video_have_ffmpeg())
         return VIDEO_NO_FFMPEG;
-    char pattern[1100], rate[32], tmp[1100];
-    if (util_path(pattern, sizeof pattern, "%s/frame_%%05d.png", frames_dir) ||
-        util_path(tmp, sizeof tmp, "%s.tmp.mp4", out_mp4))
+    char pattern[1100], rate[32], tmp[1200];
+    if (util_path(pattern, sizeof pattern, "%s/frame_%%05d.png", frames_dir))
         return VIDEO_FAILED;
+    int slot;
+    int fd = util_temp_next_to(out_mp4, tmp, sizeof tmp, &slot);
+    if (fd < 0)
+        return VIDEO_FAILED;
+    close(fd); /* ffmpeg -y writes over it; its name does not end in .mp4, hence -f mp4 */
     snprintf(rate, sizeof rate, "%.6g", fps);
     /* Even sizes for yuv420p; +faststart puts the index first for players. */
-    const char *argv[] = {"ffmpeg", "-hide_banner", "-loglevel", "error", "-y",
+    const char *argv[] = {"ffmpeg", "-hide_banner", "-nostdin", "-loglevel", "error", "-y",
                     "-framerate", rate, "-i", pattern,
                     "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2",
                     "-c:v", "libx264", "-preset", "veryfast", "-crf", "20",
                     "-pix_fmt", "yuv420p", "-movflags", "+faststart",
-                    "-r", rate, tmp, NULL};
-    int log = open(log_path, O_WRONLY | O_CREAT | O_TRUNC, 0666);
+                    "-r", rate, "-f", "mp4", tmp, NULL};
+    int log = open(log_path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     int rc = run_child(argv, -1, log);
     if (log >= 0)
         close(log);
-    if (rc != 0) {
-        remove(tmp);
-        return VIDEO_FAILED;
+    int status = VIDEO_OK;
+    if (rc == VIDEO_CHILD_INTERRUPTED) {
+        status = VIDEO_INTERRUPTED;
+    } else if (rc != 0 || log_has_errors(log_path)) {
+        status = VIDEO_FAILED;
+    } else {
+        /* Trust the file, not the exit code: it must open and hold every frame. */
+        int frames = -1;
+        if (video_count_frames(tmp, &frames) || frames < 1 ||
+            (expected_frames > 0 && frames != expected_frames)) {
+            FILE *lf = fopen(log_path, "a");
+            if (lf) {
+                fprintf(lf, "fluid: the encoded file is unreadable or incomplete (%d of %d "
+                            "frames)\n",
+                        frames, expected_frames);
+                fclose(lf);
+            }
+            status = signals_pending() ? VIDEO_INTERRUPTED : VIDEO_FAILED;
+        }
     }
-    if (rename(tmp, out_mp4) != 0) {
+    if (status == VIDEO_OK && rename(tmp, out_mp4) != 0)
+        status = VIDEO_FAILED;
+    if (status != VIDEO_OK)
         remove(tmp);
-        return VIDEO_FAILED;
+    signals_untrack(slot);
+    if (status == VIDEO_OK) {
+        util_sync_dir(out_mp4);
+        remove(log_path);
+    } else if (status == VIDEO_INTERRUPTED) {
+        remove(log_path);
     }
-    remove(log_path);
-    return VIDEO_OK;
+    return status;
+}
+
+int video_count_frames(const char *path, int *frames)
+{
+    char tmpl[] = "/tmp/fluid-probe-XXXXXX";
+    int fd = mkstemp(tmpl);
+    if (fd < 0)
+        return -1;
+    /* nb_frames from the container's index: instant, and absent or wrong
+     * when the file was cut short. */
+    const char *argv[] = {"ffprobe", "-v", "error", "-select_streams", "v:0", "-show_entries",
+                    "stream=nb_frames", "-of", "default=noprint_wrappers=1:nokey=1", path, NULL};
+    int rc = run_child(argv, fd, -1);
+    char buf[64] = "";
+    ssize_t got = pread(fd, buf, sizeof buf - 1, 0);
+    close(fd);
+    remove(tmpl);
+    if (rc != 0 || got <= 0)
+        return -1;
+    buf[got] = '\0';
+    char *end;
+    long n = strtol(buf, &end, 10);
+    if (end == buf || n < 0 || n > 1000000000L)
+        return -1;
+    *frames = (int)n;
+    return 0;
 }
 
 int video_probe(const char *path, char *codec, int codec_cap, char *pix_fmt, int pix_cap,

@@ -281,3 +281,24 @@ void vtk_series_close(struct vtk_series *v)
     free(v->times);
     free(v);
 }
+
+int vtk_series_frames(const struct vtk_series *v, const double **times)
+{
+    *times = v ? v->times : NULL;
+    return v ? v->frames : 0;
+}
+
+int vtk_series_restore(struct vtk_series *v, int frames, const double *times)
+{
+    if (frames < 0)
+        return -1;
+    double *t = frames ? malloc((size_t)frames * sizeof *t) : NULL;
+    if (frames && !t)
+        return -1;
+    if (frames)
+        memcpy(t, times, (size_t)frames * sizeof *t);
+    free(v->times);
+    v->times = t;
+    v->frames = v->cap = frames;
+    return 0;
+}

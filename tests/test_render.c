@@ -263,7 +263,7 @@ static void test_video_clip(void **state)
     }
     snprintf(mp4, sizeof mp4, "%s/clip.mp4", dir);
     snprintf(logp, sizeof logp, "%s/ffmpeg.log", dir);
-    assert_int_equal(video_encode(frames, 10, mp4, logp), VIDEO_OK);
+    assert_int_equal(video_encode(frames, 10, 10, mp4, logp), VIDEO_OK);
     assert_false(path_exists(logp)); /* removed on success */
     char codec[32], pix[32];
     int n, w, h;
@@ -277,7 +277,7 @@ static void test_video_clip(void **state)
     char bad[300];
     snprintf(bad, sizeof bad, "%s/none", dir);
     snprintf(mp4, sizeof mp4, "%s/bad.mp4", dir);
-    assert_int_equal(video_encode(bad, 10, mp4, logp), VIDEO_FAILED);
+    assert_int_equal(video_encode(bad, 10, 10, mp4, logp), VIDEO_FAILED);
     assert_false(path_exists(mp4));
     assert_true(path_exists(logp));
     char cmd[300];

@@ -131,6 +131,7 @@ struct scene_camera {
 struct scene_output {
     int vtk;        /* bool */
     int vtk_format; /* enum vtk_format: 0 ascii, 1 binary */
+    double checkpoint; /* wall seconds between checkpoints; 0 = none */
 };
 
 enum scene_verify_case { VERIFY_NONE, VERIFY_HYDROSTATIC, VERIFY_STILL_WATER, VERIFY_POISEUILLE,

@@ -123,7 +123,15 @@ struct sph {
     int nbcap;
     int *ispare;
     double *xs[3]; /* XSPH velocity corrections (allocated when xsph > 0) */
+    /* Polled before every step of sph_advance (NULL: never): non-zero stops
+     * the advance between two steps with SPH_STOPPED (a signal, say). */
+    int (*should_stop)(void);
 };
+
+/* The most particles a simulation holds (sizes stay ints). */
+#define SPH_MAX_PARTICLES 50000000
+/* sph_advance's return when should_stop asked it to stop. */
+#define SPH_STOPPED 1
 
 /* An empty simulation over the domain [lo, hi]; particles are added with
  * sph_add_block / sph_add_particle.  NULL on failure with err set. */
@@ -158,8 +166,15 @@ double sph_dt_limits(const struct sph *s, double *cfl_limit, double *force_limit
 /* One step of dt.  0 ok; -1 unstable (err names time, step, particle,
  * quantity and a hint); -2 out of memory. */
 int sph_step(struct sph *s, double dt, char *err, size_t cap);
-/* Steps (adaptive or fixed dt) until t reaches t_end exactly. */
+/* Steps (adaptive or fixed dt) until t reaches t_end exactly; 0 ok,
+ * SPH_STOPPED when should_stop asked, < 0 as sph_step. */
 int sph_advance(struct sph *s, double t_end, char *err, size_t cap);
+
+/* Checkpoint the evolving state / restore it into a simulation created
+ * from the same scene (checkpoint.h).  0 ok. */
+struct ckpt;
+int sph_save(const struct sph *s, struct ckpt *c);
+int sph_load(struct sph *s, struct ckpt *c);
 
 /* Neighbours + density + pressure only (for diagnostics and tests). */
 int sph_update_density(struct sph *s);

@@ -28,11 +28,21 @@ double util_now(void);
 struct util_file {
     FILE *fp;
     char path[1024];
-    char tmp[1040];
+    char tmp[1100];
+    int slot;    /* signals_track slot of tmp */
+    int durable; /* set before commit: fsync the file and its folder */
 };
 int util_file_open(struct util_file *f, const char *path);
 int util_file_commit(struct util_file *f);
 void util_file_abort(struct util_file *f);
+
+/* Create a unique temporary next to path (".<name>.XXXXXX.tmp", O_EXCL |
+ * O_NOFOLLOW, mode 0644), registered for removal on an emergency exit.
+ * Returns the open descriptor (tmp filled, *slot set) or -1. */
+int util_temp_next_to(const char *path, char *tmp, size_t cap, int *slot);
+
+/* fsync the folder that holds path (after a rename into it). */
+void util_sync_dir(const char *path);
 
 /* The shortest text that strtod reads back to exactly v (%g style, at most
  * 17 significant digits: 9.81, 0.0004, 0.1 + 0.2 = 0.30000000000000004);

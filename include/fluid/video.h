@@ -5,15 +5,23 @@
 #ifndef FLUID_VIDEO_H
 #define FLUID_VIDEO_H
 
-enum video_status { VIDEO_OK = 0, VIDEO_NO_FFMPEG = 1, VIDEO_FAILED = 2 };
+enum video_status { VIDEO_OK = 0, VIDEO_NO_FFMPEG = 1, VIDEO_FAILED = 2, VIDEO_INTERRUPTED = 3 };
 
 /* 1 when an ffmpeg program can be run. */
 int video_have_ffmpeg(void);
 
 /* Encode frames_dir/frame_%05d.png at fps into out_mp4 (H.264, yuv420p),
- * written as out_mp4's temporary and renamed.  ffmpeg's stderr goes to
- * log_path, which is removed on success and kept on failure. */
-int video_encode(const char *frames_dir, double fps, const char *out_mp4, const char *log_path);
+ * written under a unique temporary next to it and renamed only when ffmpeg
+ * exited 0, logged no error, and the file probes with expected_frames
+ * frames (<= 0: at least one).  ffmpeg's stderr goes to log_path, which is
+ * removed on success and kept on failure.  A signal during the encode
+ * (signals.h) stops ffmpeg and returns VIDEO_INTERRUPTED, nothing renamed. */
+int video_encode(const char *frames_dir, double fps, int expected_frames, const char *out_mp4,
+                 const char *log_path);
+
+/* The frame count of the first video stream from the container's index
+ * (fast; fails on a file without its index).  0 on success. */
+int video_count_frames(const char *path, int *frames);
 
 /* ffprobe the first video stream: codec name, pixel format, frame count and
  * size.  0 on success. */

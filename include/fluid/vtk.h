@@ -35,4 +35,9 @@ struct vtk_series *vtk_series_open(const char *outdir, enum vtk_format format);
 int vtk_series_write(struct vtk_series *v, const struct vtk_frame *f);
 void vtk_series_close(struct vtk_series *v);
 
+/* For checkpoints: the frames written so far and their times; restore
+ * continues a series after them (the .pvd is rewritten with the next frame). */
+int vtk_series_frames(const struct vtk_series *v, const double **times);
+int vtk_series_restore(struct vtk_series *v, int frames, const double *times);
+
 #endif
