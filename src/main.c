@@ -217,9 +217,12 @@ static int parse_common(int argc, char **argv, struct cli *c, const char *cmd)
             return bad_usage("unknown option", a);
         }
         if (!allowed) {
-            char msg[128];
+            char msg[128], name[64] = "-o";
+            for (const struct option *op = opts; op->name; op++)
+                if (op->val == ch && ch != 'o')
+                    snprintf(name, sizeof name, "--%s", op->name);
             snprintf(msg, sizeof msg, "fluid %s does not take the option", cmd);
-            return bad_usage(msg, a);
+            return bad_usage(msg, name);
         }
     }
     for (int i = optind; i < ac; i++) {

@@ -1040,6 +1040,16 @@ static int validate(struct raw *r, struct scene *sc, struct scene_error *err)
                 key_where(r, "scene", 0, "duration", at, sizeof at));
         return -1;
     }
+    /* One frame and one time-series row per 1/fps: the count must fit the
+     * int frame counters (duration = 1e9 at 30 fps would not). */
+    double frames = floor(sc->scene.duration * sc->scene.fps + 1e-9) + 1;
+    if (!(frames <= SCENE_MAX_FRAMES)) {
+        set_err(err, "%s: scene.duration: duration x fps = %.3g frames and time-series rows, at "
+                     "most %g: shorten scene.duration or lower scene.fps",
+                key_where(r, "scene", 0, "duration", at, sizeof at), frames,
+                (double)SCENE_MAX_FRAMES);
+        return -1;
+    }
     struct scene_fluid *fl = &sc->fluid;
     if (isnan(fl->kernel_radius))
         fl->kernel_radius = 2.0 * fl->particle_spacing;

@@ -128,6 +128,9 @@ struct scene_camera {
     double fov;          /* degrees, vertical (perspective) */
 };
 
+/* The most frames (and SPH time-series rows) a scene may ask for. */
+#define SCENE_MAX_FRAMES 10000000
+
 struct scene_output {
     int vtk;        /* bool */
     int vtk_format; /* enum vtk_format: 0 ascii, 1 binary */
