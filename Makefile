@@ -12,6 +12,7 @@
 #   make bench           performance figures
 #   make verify          verification cases against analytic flows
 #   make hdr-check       each public header compiles on its own
+#   make fuzz [FUZZ_SECONDS=60]  libFuzzer on the scene loader (needs clang)
 #   make format          clang-format the sources
 #   make install         install (PREFIX=/usr/local, DESTDIR, BINDIR, DATADIR, MANDIR, DOCDIR)
 #   make uninstall       remove every installed file
@@ -63,7 +64,7 @@ DEPS_STAMP := .deps-ok
 
 .SECONDARY:
 .PHONY: all deps run study test test-plain test-san bench verify hdr-check format clean \
-        install uninstall man
+        install uninstall man fuzz
 all: $(BUILD)/fluid $(BUILD)/fluid.1
 
 # The stamp records a successful check; it is refreshed when the script changes.
@@ -102,6 +103,29 @@ $(BUILD)/tests/%.o: tests/%.c | $(DEPS_STAMP)
 
 $(BUILD)/tests/test_%: $(BUILD)/tests/test_%.o $(BUILD)/libfluid.a
 	$(CC) -o $@ $^ $(TEST_LIBS) $(LDLIBS_ALL)
+
+# The corpus replay links the fuzz target itself.
+$(BUILD)/tests/fuzz_scene.o: tests/fuzz/fuzz_scene.c | $(DEPS_STAMP)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS_ALL) -MMD -MP -c -o $@ $<
+$(BUILD)/tests/test_fuzz: $(BUILD)/tests/test_fuzz.o $(BUILD)/tests/fuzz_scene.o $(BUILD)/libfluid.a
+	$(CC) -o $@ $^ $(TEST_LIBS) $(LDLIBS_ALL)
+
+# libFuzzer on the scene loader and --set (needs clang): runs FUZZ_SECONDS,
+# starting from tests/fuzz/corpus/ and the shipped scenes; new inputs that
+# reach new code are kept in build-fuzz/corpus/ (copy the interesting ones,
+# and every crash once fixed, into tests/fuzz/corpus/: make test replays it).
+FUZZ_SECONDS ?= 60
+FUZZ_CC      ?= clang
+FUZZ_FLAGS    = -std=c11 -D_DEFAULT_SOURCE -O1 -g -fsanitize=fuzzer,address,undefined \
+                -fno-sanitize-recover=all -Iinclude $(PKG_CFLAGS)
+fuzz: deps
+	@command -v $(FUZZ_CC) >/dev/null || { echo "make fuzz needs clang and its sanitizer runtimes: apt-get install clang libclang-rt-14-dev"; exit 2; }
+	@mkdir -p build-fuzz/corpus
+	$(FUZZ_CC) $(FUZZ_FLAGS) -o build-fuzz/fuzz_scene tests/fuzz/fuzz_scene.c \
+	    src/scene.c src/util.c src/signals.c src/record.c $(shell pkg-config --libs inih libcjson) -lm
+	build-fuzz/fuzz_scene -max_total_time=$(FUZZ_SECONDS) -max_len=8192 -timeout=10 \
+	    build-fuzz/corpus tests/fuzz/corpus scenes scenes/verification
 
 run: $(BUILD)/fluid
 	$(BUILD)/fluid run $(SCENE) $(ARGS)
@@ -169,6 +193,6 @@ uninstall:
 	    $(DESTDIR)$(DOCDIR)/docs $(DESTDIR)$(DOCDIR) 2>/dev/null
 
 clean:
-	rm -rf build build-san out $(DEPS_STAMP)
+	rm -rf build build-san build-fuzz out $(DEPS_STAMP)
 
 -include $(LIB_OBJ:.o=.d) $(MAIN_OBJ:.o=.d) $(TESTS:=.d)
