@@ -183,7 +183,22 @@ struct sph *sph_create(const struct sph_params *prm, const double lo[3], const d
     s->walls = prm->boundary == SPH_BOUNDARY_IMPLICIT;
     if (s->walls)
         wall_table(s);
-    int rc = grid_init(&s->grid, prm->dim, s->dom_lo, s->dom_hi, prm->h, prm->periodic);
+    /* A domain of many more cells than any fluid fills (a +-300 m box
+     * around a 2 m tank) gets a grid over the fluid's bounding box instead,
+     * moved when the fluid leaves it (grid_follow).  Until the first step it
+     * is a token grid of 3 cells per axis at the domain's corner. */
+    double cells = 1;
+    for (int d = 0; d < prm->dim; d++)
+        cells *= prm->periodic[d] ? 1 : floor((s->dom_hi[d] - s->dom_lo[d]) / prm->h) + 1;
+    s->grid_bounded = cells > SPH_BOUNDED_GRID_CELLS;
+    double glo[3], ghi[3];
+    for (int d = 0; d < 3; d++) {
+        glo[d] = s->dom_lo[d];
+        ghi[d] = s->grid_bounded && d < prm->dim && !prm->periodic[d]
+                     ? fmin(s->dom_hi[d], s->dom_lo[d] + 3 * prm->h)
+                     : s->dom_hi[d];
+    }
+    int rc = grid_init(&s->grid, prm->dim, glo, ghi, prm->h, prm->periodic);
     if (rc == -2) {
         static const char axis[] = "xyz";
         int d = 0;
@@ -330,10 +345,70 @@ static void tanks_update(struct sph *s)
  * left the domain.  The reorder happens every step: the counting sort is
  * O(N) and the passes then stream through memory.  The boundary particles
  * are (re)sampled when a collider changed. */
+/* A bounded grid (see sph_create) covers the particles inside the domain
+ * with a margin of at least 4 h (so every boundary particle within h of the
+ * fluid, and all its own neighbours, are in it); when a particle reaches
+ * the last h of the margin, the grid is rebuilt over the new bounding box
+ * plus half its extent (so the rebuilds are few as the fluid spreads), its
+ * corner on the domain's cell lattice, and the boundary particles are
+ * sampled again for it.  -1 out of memory. */
+static int grid_follow(struct sph *s)
+{
+    const struct sph_particles *P = &s->P;
+    const int n = P->n, dim = s->prm.dim;
+    const double h = s->prm.h;
+    double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    const double *X[3] = {P->x, P->y, P->z};
+    for (int d = 0; d < dim; d++) {
+        double a = HUGE_VAL, b = -HUGE_VAL;
+        const double *x = X[d], dl = s->dom_lo[d], dh = s->dom_hi[d];
+#pragma omp parallel for reduction(min : a) reduction(max : b) schedule(static)
+        for (int i = 0; i < n; i++)
+            if (x[i] >= dl && x[i] <= dh) {
+                a = fmin(a, x[i]);
+                b = fmax(b, x[i]);
+            }
+        lo[d] = a, hi[d] = b;
+    }
+    if (!(lo[0] <= hi[0]))
+        return 0; /* no particle in the domain */
+    const struct grid *g = &s->grid;
+    int inside = 1;
+    for (int d = 0; d < dim; d++) {
+        if (g->periodic[d])
+            continue;
+        double glo = g->min[d], ghi = g->min[d] + g->n[d] * g->cell[d];
+        inside &= (lo[d] - h >= glo || glo <= s->dom_lo[d]) &&
+                  (hi[d] + h <= ghi || ghi >= s->dom_hi[d]);
+    }
+    if (inside && s->grid_placed)
+        return 0;
+    double nlo[3], nhi[3];
+    for (int d = 0; d < 3; d++) {
+        nlo[d] = s->dom_lo[d];
+        nhi[d] = s->dom_hi[d];
+        if (d >= dim || g->periodic[d])
+            continue;
+        double pad = fmax(4 * h, 0.5 * (hi[d] - lo[d]));
+        double a = fmax(s->dom_lo[d], lo[d] - pad), b = fmin(s->dom_hi[d], hi[d] + pad);
+        nlo[d] = s->dom_lo[d] + floor((a - s->dom_lo[d]) / h) * h;
+        nhi[d] = b;
+    }
+    int periodic[3] = {g->periodic[0], g->periodic[1], g->periodic[2]};
+    grid_free(&s->grid);
+    if (grid_init(&s->grid, dim, nlo, nhi, h, periodic))
+        return -1;
+    s->grid_placed = 1;
+    s->boundary_dirty = 1;
+    return 0;
+}
+
 static int neighbours_build(struct sph *s)
 {
     struct sph_particles *P = &s->P;
     tanks_update(s);
+    if (s->grid_bounded && grid_follow(s))
+        return -1;
     if (any_periodic(s)) {
         const int n = P->n;
 #pragma omp parallel for schedule(static)

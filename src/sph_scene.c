@@ -534,6 +534,34 @@ static void sph_scene_estimate(const struct scene *sc, struct run_estimate *e)
     e->cells = 1;
     for (int d = 0; d < dim; d++)
         e->cells *= floor((hi[d] - lo[d]) / h) + 1;
+    if (e->cells > SPH_BOUNDED_GRID_CELLS) {
+        /* A bounded grid (sph.h): over the fluid's box with its margins; the
+         * fluid stays within its blocks and the finite colliders, or leaves
+         * the domain. */
+        double blo[3], bhi[3];
+        for (int d = 0; d < dim; d++)
+            blo[d] = HUGE_VAL, bhi[d] = -HUGE_VAL;
+        for (int i = 0; i < sc->nblocks + sc->ncolliders; i++) {
+            double a[3], b[3];
+            if (i < sc->nblocks) {
+                memcpy(a, sc->blocks[i].min, sizeof a);
+                memcpy(b, sc->blocks[i].max, sizeof b);
+            } else {
+                struct collider c;
+                collider_from_scene(&c, &sc->colliders[i - sc->nblocks], dim);
+                if (!collider_bounds(&c, a, b))
+                    continue;
+            }
+            for (int d = 0; d < dim; d++)
+                blo[d] = fmin(blo[d], a[d]), bhi[d] = fmax(bhi[d], b[d]);
+        }
+        double cells = 1;
+        for (int d = 0; d < dim; d++) {
+            double L = fmin(hi[d], bhi[d]) - fmax(lo[d], blo[d]);
+            cells *= floor((2 * fmax(L, 0) + 8 * h) / h) + 1;
+        }
+        e->cells = fmin(e->cells, cells);
+    }
     if (prm.boundary == SPH_BOUNDARY_PARTICLES) {
         double layers = ceil(h / sp) + 1;
         for (int i = 0; i < sc->ncolliders; i++) {

@@ -367,13 +367,27 @@ static void test_refused_requests(void **state)
     assert_non_null(strstr(err, "fluid.particle_spacing"));
     assert_non_null(strstr(err, "3.2e+07 particles"));
     assert_false(path_exists(out));
-    /* a domain of +-300 m: 4e8 cells, refused within the memory given */
+    /* a domain of +-300 m allocated 4e8 cells (3.1 GB) and hung: now a grid
+     * over the fluid, within 1 GB, at the speed of the small domain */
     assert_int_equal(run_fluid(err, sizeof err, "run", "dam_break_2d", "-o", out, "--no-video",
                                "--max-memory", "1G", "--set", "domain.min=-300 -300", "--set",
-                               "domain.max=300 300", NULL),
+                               "domain.max=300 300", "--set", "scene.duration=0.3", NULL),
+                     0);
+    snprintf(path, sizeof path, "%s/summary.json", out);
+    char *json = read_all(path);
+    assert_non_null(json);
+    const char *gc = strstr(json, "\"grid_cells\":\t");
+    assert_non_null(gc);
+    assert_true(atof(gc + 14) < 1e5);
+    free(json);
+    rm_rf(out);
+    /* a grid too big for the memory given is refused with the key to change */
+    assert_int_equal(run_fluid(err, sizeof err, "run", "dam_break_2d", "-o", out, "--no-video",
+                               "--max-memory", "1M", "--set", "domain.min=-3 -3", "--set",
+                               "domain.max=3 3", NULL),
                      2);
-    assert_non_null(strstr(err, "[domain]"));
     assert_non_null(strstr(err, "grid cells"));
+    assert_false(path_exists(out));
     /* fluid check prints the estimate */
     assert_int_equal(run_fluid(err, sizeof err, "check", "dam_break_3d", NULL), 0);
     snprintf(path, sizeof path, "'%s' check dam_break_3d | grep -q 'resources (estimated): 49"

@@ -211,6 +211,71 @@ static void test_grid_equals_brute(void **state)
  * computed as (x - min) / cell and as (x - min) * (1 / cell) can differ;
  * then the same with every axis periodic (positions on 0 and just below it
  * wrap to the top of the domain, and pairs across the wrap are neighbours). */
+/* A domain of far more cells than the fluid fills gets a grid over the
+ * fluid (SPH_BOUNDED_GRID_CELLS): the same neighbours, so the same physics
+ * as the small domain, to round-off (the sums run in another order), also
+ * after the fluid has moved the grid: a block thrown across 1 m. */
+static void test_bounded_grid(void **state)
+{
+    (void)state;
+    for (int dim = 2; dim <= 3; dim++) {
+        struct sph *s[2];
+        for (int big = 0; big < 2; big++) {
+            struct sph_params p = {0};
+            p.dim = dim;
+            p.spacing = 0.02;
+            p.h = 0.04;
+            p.rho0 = 1000;
+            p.k = 400;
+            p.c = 20;
+            p.mu = 0.1;
+            p.alpha = 0.1;
+            p.clamp_negative = 1;
+            p.cfl = 0.4;
+            p.dt_fixed = 2e-4;
+            p.max_speed = 100;
+            p.radius = 0.01;
+            p.mass = sph_lattice_mass(dim, p.spacing, p.h, p.rho0, NULL);
+            double L = big ? 300 : 2;
+            double lo[3] = {-L, -L, -L}, hi[3] = {L, L, L};
+            char err[256];
+            s[big] = sph_create(&p, lo, hi, err, sizeof err);
+            assert_non_null(s[big]);
+            assert_int_equal(s[big]->grid_bounded, big);
+            double blo[3] = {-0.1, -0.1, -0.1}, bhi[3] = {0.1, 0.1, 0.1}, v[3] = {5, 1, 0};
+            assert_true(sph_add_block(s[big], blo, bhi, v) > 0);
+            int rc = sph_advance(s[big], 0.2, err, sizeof err);
+            if (rc)
+                print_error("%s\n", err);
+            assert_int_equal(rc, 0); /* 1 m along x */
+        }
+        const struct sph_particles *A = &s[0]->P, *B = &s[1]->P;
+        assert_int_equal(A->n, B->n);
+        assert_true(B->x[0] > 0.5 || B->x[B->n - 1] > 0.5); /* it left the first grid */
+        /* match by id: the two grids sort the particles differently */
+        double *xa = calloc((size_t)A->n * 3, sizeof *xa), err_max = 0, rho_max = 0;
+        for (int i = 0; i < A->n; i++) {
+            xa[3 * A->id[i]] = A->x[i], xa[3 * A->id[i] + 1] = A->y[i], xa[3 * A->id[i] + 2] = A->z[i];
+            rho_max = fmax(rho_max, fabs(A->rho[i]));
+        }
+        for (int i = 0; i < B->n; i++) {
+            const double *a = xa + 3 * B->id[i];
+            err_max = fmax(err_max, fabs(a[0] - B->x[i]) + fabs(a[1] - B->y[i]) + fabs(a[2] - B->z[i]));
+        }
+        print_message("bounded grid, %dD: %d particles, %.3g cells instead of %.3g; positions agree "
+                      "to %.2g m after 1000 steps\n",
+                      dim, B->n, (double)s[1]->grid.ncells,
+                      pow(600 / 0.04, dim), err_max);
+        assert_true(s[1]->grid.ncells < 100000);
+        /* only the order of the sums differs: measured 3e-15 (2D) and 1e-14 m
+         * (3D) after 1000 steps; 1e-12 m leaves room for other compilers */
+        assert_true(err_max < 1e-12);
+        free(xa);
+        sph_destroy(s[0]);
+        sph_destroy(s[1]);
+    }
+}
+
 static void test_cell_faces(void **state)
 {
     (void)state;
@@ -682,6 +747,7 @@ int main(void)
         cmocka_unit_test(test_viscosity_lattice_factor),
         cmocka_unit_test(test_grid_equals_brute),
         cmocka_unit_test(test_cell_faces),
+        cmocka_unit_test(test_bounded_grid),
         cmocka_unit_test(test_momentum_conserved),
         cmocka_unit_test(test_brute_equals_grid_density),
         cmocka_unit_test(test_threads_bitwise),

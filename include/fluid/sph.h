@@ -94,6 +94,8 @@ struct sph {
     struct sph_particles P;
     struct grid grid;
     double dom_lo[3], dom_hi[3];
+    int grid_bounded; /* the grid covers the fluid's bounding box, not the domain */
+    int grid_placed;  /* a bounded grid has been placed over the particles */
     struct collider col[SPH_MAX_COLLIDERS];
     int ncol;
     double sink_lo[SPH_MAX_SINKS][3], sink_hi[SPH_MAX_SINKS][3];
@@ -127,6 +129,10 @@ struct sph {
      * the advance between two steps with SPH_STOPPED (a signal, say). */
     int (*should_stop)(void);
 };
+
+/* A domain of more grid cells than this gets a grid over the fluid's
+ * bounding box, moved with it, instead of one over the whole domain. */
+#define SPH_BOUNDED_GRID_CELLS 4000000.0
 
 /* The most particles a simulation holds (sizes stay ints). */
 #define SPH_MAX_PARTICLES 50000000
