@@ -25,8 +25,10 @@ static void on_signal(int sig)
         return;
     }
     /* Second signal: leave now, cleaning up with async-signal-safe calls. */
-    if (g_child > 0)
+    if (g_child > 0) {
+        kill(-(pid_t)g_child, SIGKILL); /* its process group (it leads one) */
         kill((pid_t)g_child, SIGKILL);
+    }
     for (int i = 0; i < SIGNALS_MAX_TRACKED; i++)
         if (g_live[i])
             unlink(g_paths[i]);

@@ -94,6 +94,21 @@ static int count_named(const char *dir, const char *pat)
     return n;
 }
 
+/* 1 while a process whose command line names path runs (polled for 3 s:
+ * a SIGKILLed child takes a moment to go). */
+static int process_left(const char *path)
+{
+    char cmd[600];
+    /* "[/]tmp...": the pattern does not match the shell that runs pgrep */
+    snprintf(cmd, sizeof cmd, "pgrep -f -- '[%c]%s' >/dev/null", path[0], path + 1);
+    for (int i = 0; i < 300; i++) {
+        if (system(cmd) != 0)
+            return 0;
+        sleep_ms(10);
+    }
+    return 1;
+}
+
 static int csv_rows(const char *path)
 {
     char *t = read_all(path);
@@ -143,10 +158,7 @@ static void test_sigint(void **state)
     assert_true(path_exists(probe));
     snprintf(probe, sizeof probe, "%s/checkpoint.fluid", out);
     assert_true(path_exists(probe));
-    char cmd[600];
-    /* "[/]tmp...": the pattern does not match the shell that runs pgrep */
-    snprintf(cmd, sizeof cmd, "pgrep -f -- '[%c]%s' >/dev/null", out[0], out + 1);
-    assert_int_not_equal(system(cmd), 0); /* no ffmpeg (or anything) working on it */
+    assert_false(process_left(out)); /* no ffmpeg (or anything) working on it */
     char *text = read_all(log);
     assert_non_null(strstr(text, "interrupted by SIGINT"));
     free(text);
@@ -163,8 +175,7 @@ static void test_sigint(void **state)
     kill(pid, SIGINT);
     assert_int_equal(wait_exit(pid), 130);
     assert_int_equal(count_named(out, ".tmp"), 0);
-    snprintf(cmd, sizeof cmd, "pgrep -f -- '[%c]%s' >/dev/null", out[0], out + 1);
-    assert_int_not_equal(system(cmd), 0);
+    assert_false(process_left(out));
     /* SIGTERM: 143. */
     snprintf(out, sizeof out, "%s/term", dir);
     pid = spawn_fluid(log, "run", "dam_break_2d", "-o", out, "--no-video", "--set",
