@@ -31,7 +31,7 @@
 #include <unistd.h>
 
 #include "fluid/checkpoint.h"
-#include "fluid/image.h"
+#include "fluid/frames.h"
 #include "fluid/overlay.h"
 #include "fluid/record.h"
 #include "fluid/render.h"
@@ -97,6 +97,10 @@ struct run {
     char mp4[1200];
     int video_ok;
     struct run_estimate est;
+    int resumed;                 /* frames of an earlier session are on disk */
+    struct frame_sink *sink;     /* PNG frames and the stream, off the main thread */
+    struct video_stream *stream; /* the film, encoded while it renders */
+    double t_wait, t_stream;     /* main waiting for the queue; worker feeding ffmpeg */
 };
 
 /* ---- prepare outputs --------------------------------------------------------- */
@@ -235,6 +239,9 @@ struct saved_options {
 
 static int checkpoint_write(struct run *R)
 {
+    /* the frames so far must be on disk: a resumed run films them */
+    if (R->sink && frame_sink_flush(R->sink, R->err, sizeof R->err))
+        return -1;
     struct ckpt c;
     if (ckpt_write_begin(&c, R->ckpt_path, R->scene_hash))
         return -1;
@@ -283,12 +290,8 @@ static int render_frame(struct run *R)
         return -1;
     }
     double r2 = util_now();
-    char path[1200];
-    if (util_path(path, sizeof path, "%s/frame_%05d.png", R->framedir, R->k) ||
-        image_write_png(path, px, w, h, stride)) {
-        snprintf(R->err, sizeof R->err, "writing frame %d into %.500s failed", R->k, R->framedir);
+    if (frame_sink_push(R->sink, R->k, px, stride, R->err, sizeof R->err))
         return -1;
-    }
     double r3 = util_now();
     R->t_render += r1 - r0;
     R->t_hud += r2 - r1;
@@ -352,8 +355,23 @@ static void step_and_record(struct run *R)
 
 static void encode_video(struct run *R)
 {
-    if (!R->video || R->failed || R->k == 0)
+    if (!R->video)
         return;
+    struct frame_sink_stats st = {0};
+    char err[512];
+    if (frame_sink_close(R->sink, &st, err, sizeof err) && !R->failed) {
+        snprintf(R->err, sizeof R->err, "%s", err);
+        R->failed = 1;
+    }
+    R->sink = NULL;
+    R->t_png = st.png_seconds; /* the worker's, beside the rendering */
+    R->t_stream = st.stream_seconds;
+    R->t_wait = st.wait_seconds;
+    if (R->failed || R->k == 0) {
+        video_stream_abort(R->stream);
+        R->stream = NULL;
+        return;
+    }
     snprintf(R->mp4, sizeof R->mp4, "%s/%s.mp4", R->outdir, R->sc->scene.name);
     char logp[1200];
     snprintf(logp, sizeof logp, "%s/ffmpeg.log", R->outdir);
@@ -362,8 +380,16 @@ static void encode_video(struct run *R)
                         "again to stop at once)\n",
                 R->k);
     double e0 = util_now();
-    int vs = R->have_ffmpeg ? video_encode(R->framedir, R->sc->scene.fps, R->k, R->mp4, logp)
+    int vs;
+    if (R->stream && !st.stream_failed) {
+        vs = video_stream_close(R->stream, R->k);
+    } else {
+        /* no stream (a resumed run, or ffmpeg left the pipe): from the PNGs */
+        video_stream_abort(R->stream);
+        vs = R->have_ffmpeg ? video_encode(R->framedir, R->sc->scene.fps, R->k, R->mp4, logp)
                             : VIDEO_NO_FFMPEG;
+    }
+    R->stream = NULL;
     R->t_enc = util_now() - e0;
     if (vs == VIDEO_INTERRUPTED) {
         if (!R->signal)
@@ -446,9 +472,13 @@ static int finalise(struct run *R)
         record_json_add(root, "draw_ms_per_frame", R->t_draw / k);
         record_json_add(root, "readback_ms_per_frame", R->t_read / k);
         record_json_add(root, "hud_ms_per_frame", 1e3 * R->t_hud / k);
+        /* PNG and encoding run beside the rendering (frames.h): their
+         * times overlap it, and the wall time shows what they cost */
         record_json_add(root, "png_ms_per_frame", 1e3 * R->t_png / k);
+        record_json_add(root, "stream_ms_per_frame", 1e3 * R->t_stream / k);
+        record_json_add(root, "queue_wait_ms_per_frame", 1e3 * R->t_wait / k);
         record_json_add(root, "encode_ms_per_frame", 1e3 * R->t_enc / k);
-        record_json_add(root, "rendering_seconds", R->t_render + R->t_hud + R->t_png + R->t_enc);
+        record_json_add(root, "rendering_seconds", R->t_render + R->t_hud + R->t_wait + R->t_enc);
         if (R->r)
             cJSON_AddStringToObject(root, "renderer", render_backend(R->r));
         record_json_add(root, "width", sc->render.width);
@@ -597,6 +627,18 @@ static int run_start(struct run *R)
             return 1;
         }
     }
+    if (R->video) {
+        int w = R->sc->render.width, h = R->sc->render.height;
+        if (R->have_ffmpeg && !R->resumed) {
+            char mp4[1200], logp[1200];
+            snprintf(mp4, sizeof mp4, "%s/%s.mp4", R->outdir, R->sc->scene.name);
+            snprintf(logp, sizeof logp, "%s/ffmpeg.log", R->outdir);
+            R->stream = video_stream_open(mp4, w, h, R->sc->scene.fps, logp);
+        }
+        R->sink = frame_sink_open(R->framedir, w, h, R->stream);
+        if (!R->sink)
+            return 1;
+    }
     R->ts = record_series_create(R->ops->ncols, R->ops->columns);
     R->row = fluid_alloc((size_t)R->ops->ncols, sizeof *R->row, "time-series row");
     R->hud = fluid_alloc(1, sizeof *R->hud, "hud");
@@ -610,6 +652,8 @@ static int run_start(struct run *R)
 
 static void run_free(struct run *R)
 {
+    frame_sink_close(R->sink, NULL, R->err, sizeof R->err);
+    video_stream_abort(R->stream);
     free(R->hud);
     free(R->row);
     record_series_destroy(R->ts);
@@ -722,6 +766,7 @@ int runner_resume(const char *dir, const struct run_options *o)
     }
     if (!rc)
         rc = prepare_outputs(&R, 1);
+    R.resumed = 1;
     if (!rc)
         rc = run_start(&R);
     if (!rc) {

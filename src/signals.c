@@ -12,6 +12,7 @@
 #define SIGNALS_PATH_MAX 1100
 
 static volatile sig_atomic_t g_pending;
+static volatile sig_atomic_t g_count;
 static volatile sig_atomic_t g_child;
 /* A slot is live when its flag is 1; the path is written before the flag. */
 static char g_paths[SIGNALS_MAX_TRACKED][SIGNALS_PATH_MAX];
@@ -20,6 +21,7 @@ static int g_installed;
 
 static void on_signal(int sig)
 {
+    g_count++;
     if (!g_pending) {
         g_pending = sig;
         return;
@@ -50,6 +52,13 @@ void signals_install(void)
     sa.sa_flags = 0; /* no SA_RESTART: waitpid and read return EINTR */
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
+    /* a pipe to a child that died is an error from write (EPIPE), not death */
+    signal(SIGPIPE, SIG_IGN);
+}
+
+int signals_count(void)
+{
+    return (int)g_count;
 }
 
 int signals_pending(void)

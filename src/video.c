@@ -1,6 +1,7 @@
 /*
  * video.c - ffmpeg and ffprobe as child processes (fork + execvp).
  */
+#define _GNU_SOURCE /* pipe2 */
 #include "fluid/video.h"
 
 #include <errno.h>
@@ -52,13 +53,13 @@ static int run_child(const char *const argv[], int out_fd, int err_fd)
         _exit(127);
     }
     signals_set_child(pid);
-    int st, stopped = 0;
+    int st, stopped = 0, pending0 = signals_count();
     while (waitpid(pid, &st, 0) < 0) {
         if (errno != EINTR) {
             signals_set_child(0);
             return 127;
         }
-        if (signals_pending() && !stopped) {
+        if (signals_count() != pending0 && !stopped) {
             kill(pid, SIGKILL);
             stopped = 1;
         }
@@ -216,4 +217,173 @@ int video_probe(const char *path, char *codec, int codec_cap, char *pix_fmt, int
     }
     fclose(fp);
     return 0;
+}
+
+/* ---- a stream of raw frames into ffmpeg's stdin ------------------------------ */
+
+struct video_stream {
+    pid_t pid;
+    int fd; /* the pipe to ffmpeg's stdin */
+    int slot;
+    int w, h, frames;
+    char tmp[1200], out[1100], log[1100];
+};
+
+struct video_stream *video_stream_open(const char *out_mp4, int w, int h, double fps,
+                                       const char *log_path)
+{
+    if (!video_have_ffmpeg())
+        return NULL;
+    struct video_stream *v = fluid_alloc(1, sizeof *v, "video stream");
+    if (!v)
+        return NULL;
+    v->w = w, v->h = h;
+    if (util_path(v->out, sizeof v->out, "%s", out_mp4) ||
+        util_path(v->log, sizeof v->log, "%s", log_path)) {
+        free(v);
+        return NULL;
+    }
+    int fd = util_temp_next_to(out_mp4, v->tmp, sizeof v->tmp, &v->slot);
+    if (fd < 0) {
+        free(v);
+        return NULL;
+    }
+    close(fd);
+    char rate[32], size[32];
+    snprintf(rate, sizeof rate, "%.6g", fps);
+    snprintf(size, sizeof size, "%dx%d", w, h);
+    const char *argv[] = {"ffmpeg", "-hide_banner", "-loglevel", "error", "-y",
+                    "-f", "rawvideo", "-pix_fmt", "bgra", "-s", size, "-framerate", rate,
+                    "-i", "pipe:0", "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+                    "-c:v", "libx264", "-preset", "veryfast", "-crf", "20",
+                    "-pix_fmt", "yuv420p", "-movflags", "+faststart",
+                    "-r", rate, "-f", "mp4", v->tmp, NULL};
+    int pfd[2];
+    if (pipe2(pfd, O_CLOEXEC) != 0) {
+        remove(v->tmp);
+        signals_untrack(v->slot);
+        free(v);
+        return NULL;
+    }
+    int log = open(log_path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    pid_t parent = getpid();
+    pid_t pid = fork();
+    if (pid == 0) {
+        setpgid(0, 0);
+        prctl(PR_SET_PDEATHSIG, SIGKILL);
+        if (getppid() != parent)
+            _exit(127);
+        signal(SIGINT, SIG_DFL);
+        signal(SIGTERM, SIG_DFL);
+        signal(SIGPIPE, SIG_DFL);
+        int null = open("/dev/null", O_RDWR);
+        dup2(pfd[0], 0);
+        dup2(null, 1);
+        dup2(log >= 0 ? log : null, 2);
+        char *args[64];
+        size_t n = 0;
+        while (argv[n] && n < 63)
+            n++;
+        memcpy(args, argv, n * sizeof *args);
+        args[n] = NULL;
+        execvp(args[0], args);
+        _exit(127);
+    }
+    close(pfd[0]);
+    if (log >= 0)
+        close(log);
+    if (pid < 0) {
+        close(pfd[1]);
+        remove(v->tmp);
+        signals_untrack(v->slot);
+        free(v);
+        return NULL;
+    }
+    signals_set_child(pid);
+    v->pid = pid;
+    v->fd = pfd[1];
+    return v;
+}
+
+int video_stream_frame(struct video_stream *v, const uint8_t *bgra, int stride)
+{
+    size_t row = (size_t)v->w * 4;
+    for (int y = 0; y < v->h; y++) {
+        const uint8_t *p = bgra + (size_t)y * (size_t)stride;
+        size_t left = row;
+        while (left > 0) {
+            ssize_t n = write(v->fd, p, left);
+            if (n < 0 && errno == EINTR)
+                continue;
+            if (n <= 0)
+                return -1; /* ffmpeg is gone (EPIPE): its log says why */
+            p += n;
+            left -= (size_t)n;
+        }
+    }
+    v->frames++;
+    return 0;
+}
+
+int video_stream_close(struct video_stream *v, int expected_frames)
+{
+    close(v->fd);
+    int st = 0, stopped = 0;
+    int pending0 = signals_count();
+    while (waitpid(v->pid, &st, 0) < 0) {
+        if (errno != EINTR)
+            break;
+        if (signals_count() != pending0 && !stopped) {
+            kill(v->pid, SIGKILL);
+            stopped = 1;
+        }
+    }
+    signals_set_child(0);
+    int status = VIDEO_OK;
+    if (stopped) {
+        status = VIDEO_INTERRUPTED;
+    } else if (!WIFEXITED(st) || WEXITSTATUS(st) != 0 || log_has_errors(v->log)) {
+        status = VIDEO_FAILED;
+    } else {
+        int frames = -1;
+        if (video_count_frames(v->tmp, &frames) || frames < 1 ||
+            (expected_frames > 0 && frames != expected_frames)) {
+            FILE *lf = fopen(v->log, "a");
+            if (lf) {
+                fprintf(lf, "fluid: the encoded file is unreadable or incomplete (%d of %d "
+                            "frames)\n",
+                        frames, expected_frames);
+                fclose(lf);
+            }
+            status = VIDEO_FAILED;
+        }
+    }
+    if (status == VIDEO_OK && rename(v->tmp, v->out) != 0)
+        status = VIDEO_FAILED;
+    if (status != VIDEO_OK)
+        remove(v->tmp);
+    signals_untrack(v->slot);
+    if (status == VIDEO_OK) {
+        util_sync_dir(v->out);
+        remove(v->log);
+    } else if (status == VIDEO_INTERRUPTED) {
+        remove(v->log);
+    }
+    free(v);
+    return status;
+}
+
+void video_stream_abort(struct video_stream *v)
+{
+    if (!v)
+        return;
+    close(v->fd);
+    kill(v->pid, SIGKILL);
+    while (waitpid(v->pid, NULL, 0) < 0 && errno == EINTR)
+        ;
+    signals_set_child(0);
+    remove(v->tmp);
+    remove(v->log);
+    signals_untrack(v->slot);
+    free(v);
 }

@@ -24,6 +24,10 @@ void signals_install(void);
 /* The first signal received (SIGINT, SIGTERM), or 0. */
 int signals_pending(void);
 
+/* How many signals arrived so far (a wait that must stop only on a new
+ * one compares counts). */
+int signals_count(void);
+
 /* The exit status for a signal: 128 + its number (130, 143). */
 int signals_exit_status(int sig);
 

@@ -5,6 +5,8 @@
 #ifndef FLUID_VIDEO_H
 #define FLUID_VIDEO_H
 
+#include <stdint.h>
+
 enum video_status { VIDEO_OK = 0, VIDEO_NO_FFMPEG = 1, VIDEO_FAILED = 2, VIDEO_INTERRUPTED = 3 };
 
 /* 1 when an ffmpeg program can be run. */
@@ -27,5 +29,19 @@ int video_count_frames(const char *path, int *frames);
  * size.  0 on success. */
 int video_probe(const char *path, char *codec, int codec_cap, char *pix_fmt, int pix_cap,
                 int *frames, int *w, int *h);
+
+/* A film encoded while it is rendered: raw BGRA frames (rows top-down) go to
+ * ffmpeg's stdin as they come, so encoding runs beside the rendering.  The
+ * same checks as video_encode decide whether the file gets its name.  open
+ * returns NULL when ffmpeg cannot be started. */
+struct video_stream;
+struct video_stream *video_stream_open(const char *out_mp4, int w, int h, double fps,
+                                       const char *log_path);
+/* One frame (w x h BGRA).  -1 when ffmpeg is gone (see its log). */
+int video_stream_frame(struct video_stream *v, const uint8_t *bgra, int stride);
+/* End of the film: wait, check, rename; a video_status.  Frees v. */
+int video_stream_close(struct video_stream *v, int expected_frames);
+/* Stop ffmpeg and remove everything of the film.  Frees v. */
+void video_stream_abort(struct video_stream *v);
 
 #endif
