@@ -12,31 +12,143 @@
 #include "fluid/render.h"
 #include "fluid/scene.h"
 
+/* The largest part of the frame free of the read-out boxes for a picture
+ * whose half extents on the view plane are hw x hh: every rectangle with
+ * edges on the frame's or the boxes' edges (with a margin), kept if it
+ * meets no box, scored by the scale the picture would get. */
+static void free_rect(const double box[][4], int nb, int w, int h, double hw, double hh,
+                      double margin, double out[4])
+{
+    double xs[2 + 2 * 4], ys[2 + 2 * 4];
+    int nx = 0, ny = 0;
+    xs[nx++] = 0, xs[nx++] = w, ys[ny++] = 0, ys[ny++] = h;
+    for (int b = 0; b < nb; b++) {
+        xs[nx++] = box[b][0] - margin, xs[nx++] = box[b][2] + margin;
+        ys[ny++] = box[b][1] - margin, ys[ny++] = box[b][3] + margin;
+    }
+    double best = -1;
+    out[0] = 0, out[1] = 0, out[2] = w, out[3] = h;
+    for (int a = 0; a < nx; a++)
+        for (int b = 0; b < nx; b++)
+            for (int c = 0; c < ny; c++)
+                for (int d = 0; d < ny; d++) {
+                    double x0 = fmax(0, xs[a]), x1 = fmin(w, xs[b]);
+                    double y0 = fmax(0, ys[c]), y1 = fmin(h, ys[d]);
+                    if (x1 - x0 < 0.2 * w || y1 - y0 < 0.2 * h)
+                        continue;
+                    int clear = 1;
+                    for (int k = 0; k < nb && clear; k++)
+                        clear = x1 <= box[k][0] || x0 >= box[k][2] || y1 <= box[k][1] ||
+                                y0 >= box[k][3];
+                    if (!clear)
+                        continue;
+                    double score = fmin((x1 - x0) / hw, (y1 - y0) / hh);
+                    if (score > best) {
+                        best = score;
+                        out[0] = x0, out[1] = y0, out[2] = x1, out[3] = y1;
+                    }
+                }
+}
+
 void film_camera(const struct scene *sc, const double bmin[3], const double bmax[3],
-                 const double dir[3], double aspect, struct render_camera *cam)
+                 const double dir[3], const struct frame_hud *hud, struct render_camera *cam)
 {
     const struct scene_camera *c = &sc->camera;
+    int w = sc->render.width, h = sc->render.height;
     memset(cam, 0, sizeof *cam);
     memcpy(cam->up, c->up, sizeof cam->up);
     cam->fov_deg = c->fov;
     int ortho = c->projection == PROJ_ORTHOGRAPHIC ||
                 (c->projection == PROJ_AUTO && sc->scene.dim == 2);
     double d2[3] = {0, 0, 1};
-    render_camera_frame_box(cam, bmin, bmax, sc->scene.dim == 2 ? d2 : dir, ortho, aspect);
+    const double *d = sc->scene.dim == 2 ? d2 : dir;
+    int explicit_camera = !isnan(c->look_at[0]) || !isnan(c->position[0]);
+    double aspect = (double)w / h;
+    if (hud && sc->render.hud && !explicit_camera) {
+        /* the automatic camera frames the scene in the part of the frame the
+         * read-outs leave free */
+        double box[4][4];
+        int nb = overlay_boxes(hud, w, h, box, 4);
+        double u[3] = {c->up[0], c->up[1], c->up[2]}, dn[3] = {d[0], d[1], d[2]}, sv[3], uv[3];
+        double ln = sqrt(dn[0] * dn[0] + dn[1] * dn[1] + dn[2] * dn[2]);
+        for (int i = 0; i < 3; i++)
+            dn[i] /= ln;
+        if (u[0] == 0 && u[1] == 0 && u[2] == 0)
+            u[1] = 1;
+        sv[0] = dn[1] * u[2] - dn[2] * u[1], sv[1] = dn[2] * u[0] - dn[0] * u[2],
+        sv[2] = dn[0] * u[1] - dn[1] * u[0];
+        uv[0] = sv[1] * dn[2] - sv[2] * dn[1], uv[1] = sv[2] * dn[0] - sv[0] * dn[2],
+        uv[2] = sv[0] * dn[1] - sv[1] * dn[0];
+        double hw = 0, hh = 0, ls = sqrt(sv[0] * sv[0] + sv[1] * sv[1] + sv[2] * sv[2]);
+        double lu = sqrt(uv[0] * uv[0] + uv[1] * uv[1] + uv[2] * uv[2]);
+        for (int i = 0; i < 3; i++) {
+            double e = 0.5 * (bmax[i] - bmin[i]);
+            hw += fabs(sv[i] / ls) * e;
+            hh += fabs(uv[i] / lu) * e;
+        }
+        if (!ortho) /* perspective frames the bounding sphere */
+            hw = hh = fmax(hw, hh);
+        double r[4];
+        free_rect(box, nb, w, h, fmax(hw, 1e-9), fmax(hh, 1e-9), fmax(10.0, h / 42.0) * 0.6, r);
+        cam->view[0] = r[0] / w, cam->view[1] = r[1] / h;
+        cam->view[2] = r[2] / w, cam->view[3] = r[3] / h;
+        aspect = (r[2] - r[0]) / (r[3] - r[1]);
+    }
+    render_camera_frame_box(cam, bmin, bmax, d, ortho, aspect);
+    if (cam->view[2] > cam->view[0]) {
+        /* frame_box fits the bounding sphere a little tightly (its corners
+         * are what show): step back until the corners are inside the free
+         * rectangle */
+        double r[4] = {cam->view[0] * w, cam->view[1] * h, cam->view[2] * w, cam->view[3] * h};
+        for (int it = 0; it < 60; it++) {
+            double x0 = HUGE_VAL, y0 = HUGE_VAL, x1 = -HUGE_VAL, y1 = -HUGE_VAL;
+            for (int k = 0; k < 8; k++) {
+                double p[3] = {k & 1 ? bmax[0] : bmin[0], k & 2 ? bmax[1] : bmin[1],
+                               k & 4 ? bmax[2] : bmin[2]}, px, py;
+                render_camera_project(cam, w, h, p, &px, &py);
+                x0 = fmin(x0, px), y0 = fmin(y0, py), x1 = fmax(x1, px), y1 = fmax(y1, py);
+            }
+            if (x0 >= r[0] && y0 >= r[1] && x1 <= r[2] && y1 <= r[3])
+                break;
+            if (ortho) {
+                cam->half_height *= 1.03;
+            } else {
+                for (int i = 0; i < 3; i++)
+                    cam->eye[i] = cam->target[i] + 1.03 * (cam->eye[i] - cam->target[i]);
+                cam->zfar *= 1.03;
+            }
+        }
+    }
     if (!isnan(c->look_at[0]))
         memcpy(cam->target, c->look_at, sizeof cam->target);
     if (!isnan(c->position[0])) {
         memcpy(cam->eye, c->position, sizeof cam->eye);
-        double d = 0, rad = 0;
+        double dd = 0, rad = 0;
         for (int i = 0; i < 3; i++) {
-            d += (cam->eye[i] - cam->target[i]) * (cam->eye[i] - cam->target[i]);
+            dd += (cam->eye[i] - cam->target[i]) * (cam->eye[i] - cam->target[i]);
             rad += 0.25 * (bmax[i] - bmin[i]) * (bmax[i] - bmin[i]);
         }
-        d = sqrt(d);
+        dd = sqrt(dd);
         rad = sqrt(rad);
-        cam->znear = fmax(1e-3, 0.01 * d);
-        cam->zfar = d + 4 * rad + 1;
+        cam->znear = fmax(1e-3, 0.01 * dd);
+        cam->zfar = dd + 4 * rad + 1;
     }
+}
+
+void film_report_scene(struct render *r, const double bmin[3], const double bmax[3],
+                       struct frame_hud *hud)
+{
+    double x0 = HUGE_VAL, y0 = HUGE_VAL, x1 = -HUGE_VAL, y1 = -HUGE_VAL;
+    for (int k = 0; k < 8; k++) {
+        double p[3] = {k & 1 ? bmax[0] : bmin[0], k & 2 ? bmax[1] : bmin[1],
+                       k & 4 ? bmax[2] : bmin[2]};
+        double px, py;
+        render_project(r, p, &px, &py);
+        x0 = fmin(x0, px), y0 = fmin(y0, py), x1 = fmax(x1, px), y1 = fmax(y1, py);
+    }
+    hud->has_scene = 1;
+    hud->scene_box[0] = x0, hud->scene_box[1] = y0;
+    hud->scene_box[2] = x1, hud->scene_box[3] = y1;
 }
 
 int film_ground(struct render *r, struct frame_hud *hud, double x0, double x1, double z0,

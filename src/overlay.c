@@ -50,6 +50,66 @@ static void rounded_rect(cairo_t *cr, double x, double y, double w, double h, do
     cairo_close_path(cr);
 }
 
+/* The read-out boxes of a HUD on a w x h frame: the one geometry that
+ * overlay_draw paints and the camera keeps the scene out of. */
+struct layout {
+    double fs;
+    double panel[4], inset[4], bar[4]; /* x0 y0 x1 y1, px; zero size when absent */
+    double pw;                         /* the panel's text width */
+};
+
+static void layout_of(cairo_t *cr, const struct frame_hud *hud, int w, int h, struct layout *L)
+{
+    memset(L, 0, sizeof *L);
+    double fs = fmax(10.0, h / 42.0); /* 17 px at 720p */
+    L->fs = fs;
+    cairo_text_extents_t te;
+    if (hud->title[0] || hud->nlines) {
+        cairo_save(cr);
+        cairo_select_font_face(cr, FONT, CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_BOLD);
+        cairo_set_font_size(cr, fs);
+        cairo_text_extents(cr, hud->title, &te);
+        double pw = te.x_advance;
+        cairo_select_font_face(cr, FONT, CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+        for (int i = 0; i < hud->nlines; i++) {
+            cairo_text_extents(cr, hud->lines[i], &te);
+            pw = fmax(pw, te.x_advance);
+        }
+        cairo_restore(cr);
+        double lh = 1.35 * fs, x = 0.8 * fs, y = 0.8 * fs;
+        double ph = (hud->nlines + (hud->title[0] ? 1 : 0)) * lh + 0.8 * fs;
+        L->pw = pw;
+        double r[4] = {x, y, x + pw + 1.4 * fs, y + ph};
+        memcpy(L->panel, r, sizeof r);
+    }
+    if (hud->has_inset) {
+        double iw = 0.30 * w, ih = 0.27 * h, ix = w - iw - 0.8 * fs, iy = 0.8 * fs;
+        double r[4] = {ix, iy, ix + iw, iy + ih};
+        memcpy(L->inset, r, sizeof r);
+    }
+    if (hud->has_colorbar) {
+        double bw = 0.22 * w, bh = 0.8 * fs, bx = w - bw - 1.5 * fs, by = h - 3.2 * fs;
+        double r[4] = {bx - 0.6 * fs, by - 1.9 * fs, bx + bw + 0.6 * fs, by + bh + 1.7 * fs};
+        memcpy(L->bar, r, sizeof r);
+    }
+}
+
+int overlay_boxes(const struct frame_hud *hud, int w, int h, double box[][4], int max)
+{
+    cairo_surface_t *s = cairo_image_surface_create(CAIRO_FORMAT_RGB24, 1, 1);
+    cairo_t *cr = cairo_create(s);
+    struct layout L;
+    layout_of(cr, hud, w, h, &L);
+    cairo_destroy(cr);
+    cairo_surface_destroy(s);
+    int n = 0;
+    const double *all[3] = {L.panel, L.inset, L.bar};
+    for (int i = 0; i < 3 && n < max; i++)
+        if (all[i][2] > all[i][0])
+            memcpy(box[n++], all[i], 4 * sizeof(double));
+    return n;
+}
+
 int overlay_draw(uint8_t *bgra, int w, int h, int stride, const struct frame_hud *hud)
 {
     if (stride != cairo_format_stride_for_width(CAIRO_FORMAT_RGB24, w))
@@ -75,22 +135,13 @@ int overlay_draw(uint8_t *bgra, int w, int h, int stride, const struct frame_hud
     }
     cairo_set_font_size(cr, fs);
 
+    struct layout L;
+    layout_of(cr, hud, w, h, &L);
     /* Read-out panel, top left. */
-    if (hud->title[0] || hud->nlines) {
-        double pw = 0;
-        cairo_save(cr);
-        cairo_select_font_face(cr, FONT, CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_BOLD);
-        cairo_text_extents(cr, hud->title, &te);
-        pw = te.x_advance;
-        cairo_restore(cr);
-        for (int i = 0; i < hud->nlines; i++) {
-            cairo_text_extents(cr, hud->lines[i], &te);
-            pw = fmax(pw, te.x_advance);
-        }
-        double lh = 1.35 * fs, x = 0.8 * fs, y = 0.8 * fs;
-        double ph = (hud->nlines + (hud->title[0] ? 1 : 0)) * lh + 0.8 * fs;
+    if (L.panel[2] > L.panel[0]) {
+        double x = L.panel[0], y = L.panel[1], lh = 1.35 * fs;
         cairo_set_source_rgba(cr, 0.05, 0.08, 0.12, 0.62);
-        rounded_rect(cr, x, y, pw + 1.4 * fs, ph, 0.4 * fs);
+        rounded_rect(cr, x, y, L.panel[2] - x, L.panel[3] - y, 0.4 * fs);
         cairo_fill(cr);
         double ty = y + 0.4 * fs + fs;
         if (hud->title[0]) {
@@ -110,7 +161,7 @@ int overlay_draw(uint8_t *bgra, int w, int h, int stride, const struct frame_hud
     }
     /* Inset plot, top right. */
     if (hud->has_inset) {
-        double iw = 0.30 * w, ih = 0.27 * h, ix = w - iw - 0.8 * fs, iy = 0.8 * fs;
+        double ix = L.inset[0], iy = L.inset[1], iw = L.inset[2] - ix, ih = L.inset[3] - iy;
         cairo_set_source_rgba(cr, 1, 1, 1, 0.85);
         rounded_rect(cr, ix, iy, iw, ih, 0.4 * fs);
         cairo_fill(cr);
@@ -122,7 +173,7 @@ int overlay_draw(uint8_t *bgra, int w, int h, int stride, const struct frame_hud
     if (hud->has_colorbar) {
         double bw = 0.22 * w, bh = 0.8 * fs, bx = w - bw - 1.5 * fs, by = h - 3.2 * fs;
         cairo_set_source_rgba(cr, 0.05, 0.08, 0.12, 0.55);
-        rounded_rect(cr, bx - 0.6 * fs, by - 1.9 * fs, bw + 1.2 * fs, bh + 3.6 * fs, 0.4 * fs);
+        rounded_rect(cr, L.bar[0], L.bar[1], L.bar[2] - L.bar[0], L.bar[3] - L.bar[1], 0.4 * fs);
         cairo_fill(cr);
         cairo_pattern_t *g = cairo_pattern_create_linear(bx, 0, bx + bw, 0);
         for (int i = 0; i <= 16; i++) {
@@ -146,6 +197,7 @@ int overlay_draw(uint8_t *bgra, int w, int h, int stride, const struct frame_hud
         cairo_text_extents(cr, buf, &te);
         cairo_move_to(cr, bx + bw - te.x_advance, by + bh + 1.0 * fs);
         cairo_show_text(cr, buf);
+        cairo_set_font_size(cr, fs);
     }
     if (hud->banner[0]) {
         cairo_set_font_size(cr, 1.3 * fs);

@@ -90,27 +90,46 @@ static void look_at(float m[16], const double eye[3], const double target[3], co
     m[14] = (float)(f[0] * eye[0] + f[1] * eye[1] + f[2] * eye[2]);
 }
 
-static void compute_matrices(struct render *r)
+static void camera_matrices(const struct render_camera *c, int w, int h, float view[16],
+                            float proj[16])
 {
-    const struct render_camera *c = &r->cam;
-    look_at(r->view, c->eye, c->target, c->up);
-    double n = c->znear, fz = c->zfar, aspect = (double)r->w / r->h;
-    memset(r->proj, 0, sizeof r->proj);
+    look_at(view, c->eye, c->target, c->up);
+    double n = c->znear, fz = c->zfar, aspect = (double)w / h;
+    const double *v = c->view;
+    int sub = v[2] > v[0] && v[3] > v[1];
+    double sx = sub ? v[2] - v[0] : 1, sy = sub ? v[3] - v[1] : 1;
+    aspect *= sx / sy; /* the aspect of the picture's own rectangle */
+    memset(proj, 0, 16 * sizeof *proj);
     if (c->ortho) {
         double t = c->half_height, rr = t * aspect;
-        r->proj[0] = (float)(1 / rr);
-        r->proj[5] = (float)(1 / t);
-        r->proj[10] = (float)(-2 / (fz - n));
-        r->proj[14] = (float)(-(fz + n) / (fz - n));
-        r->proj[15] = 1;
+        proj[0] = (float)(1 / rr);
+        proj[5] = (float)(1 / t);
+        proj[10] = (float)(-2 / (fz - n));
+        proj[14] = (float)(-(fz + n) / (fz - n));
+        proj[15] = 1;
     } else {
         double f = 1.0 / tan(0.5 * c->fov_deg * M_PI / 180.0);
-        r->proj[0] = (float)(f / aspect);
-        r->proj[5] = (float)f;
-        r->proj[10] = (float)((fz + n) / (n - fz));
-        r->proj[11] = -1;
-        r->proj[14] = (float)(2 * fz * n / (n - fz));
+        proj[0] = (float)(f / aspect);
+        proj[5] = (float)f;
+        proj[10] = (float)((fz + n) / (n - fz));
+        proj[11] = -1;
+        proj[14] = (float)(2 * fz * n / (n - fz));
     }
+    if (sub) {
+        /* lens shift: NDC [-1, 1] onto the rectangle; rows 0 and 1 of the
+         * column-major matrix gain a multiple of row 3 (clip w) */
+        double tx = v[0] + v[2] - 1, ty = 1 - (v[1] + v[3]);
+        for (int col = 0; col < 4; col++) {
+            float w4 = proj[4 * col + 3];
+            proj[4 * col] = (float)(sx * proj[4 * col] + tx * w4);
+            proj[4 * col + 1] = (float)(sy * proj[4 * col + 1] + ty * w4);
+        }
+    }
+}
+
+static void compute_matrices(struct render *r)
+{
+    camera_matrices(&r->cam, r->w, r->h, r->view, r->proj);
 }
 
 static void xform(const float m[16], const double p[4], double out[4])
@@ -130,12 +149,26 @@ double render_project(const struct render *r, const double p[3], double *px, dou
     return -vp[2];
 }
 
+void render_camera_project(const struct render_camera *cam, int w, int h, const double p[3],
+                           double *px, double *py)
+{
+    float view[16], proj[16];
+    camera_matrices(cam, w, h, view, proj);
+    double wp[4] = {p[0], p[1], p[2], 1}, vp[4], cp[4];
+    xform(view, wp, vp);
+    xform(proj, vp, cp);
+    *px = (cp[0] / cp[3] * 0.5 + 0.5) * w;
+    *py = (1 - (cp[1] / cp[3] * 0.5 + 0.5)) * h;
+}
+
 double render_pixels_per_metre(const struct render *r, double depth)
 {
+    const double *v = r->cam.view;
+    double sy = v[2] > v[0] && v[3] > v[1] ? v[3] - v[1] : 1; /* the picture's share */
     if (r->cam.ortho)
-        return r->h / (2 * r->cam.half_height);
+        return sy * r->h / (2 * r->cam.half_height);
     double f = 1.0 / tan(0.5 * r->cam.fov_deg * M_PI / 180.0);
-    return 0.5 * r->h * f / depth;
+    return sy * 0.5 * r->h * f / depth;
 }
 
 void render_camera_frame_box(struct render_camera *cam, const double bmin[3],

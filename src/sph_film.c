@@ -369,53 +369,8 @@ int sph_film_draw(struct sph_film *f, struct render *r, struct frame_hud *hud,
 {
     const struct scene *sc = f->sc;
     int dim = s->prm.dim;
-    if (!f->have_camera) {
-        double lo[3], hi[3];
-        for (int d = 0; d < 3; d++) {
-            lo[d] = d < dim ? s->dom_lo[d] : -s->prm.spacing;
-            hi[d] = d < dim ? s->dom_hi[d] : s->prm.spacing;
-        }
-        double dir[3] = {0.55, 0.5, 1.0};
-        film_camera(sc, lo, hi, dir, (double)sc->render.width / sc->render.height, &f->cam);
-        f->have_camera = 1;
-    }
-    render_set_camera(r, &f->cam);
-    render_begin(r, sc->render.background);
-    if (draw_colliders(r, s))
-        return -1;
     const struct sph_particles *P = &s->P;
-    if (P->n > f->cap) {
-        int cap = P->n + P->n / 4 + 16;
-        float *p = realloc(f->pos, (size_t)cap * 3 * sizeof *p);
-        if (!p)
-            return -1;
-        f->pos = p;
-        float *c = realloc(f->col, (size_t)cap * 3 * sizeof *c);
-        if (!c)
-            return -1;
-        f->col = c;
-        f->cap = cap;
-    }
     int by = sc->render.color_by;
-    double span = f->cmax - f->cmin;
-    for (int i = 0; i < P->n; i++) {
-        f->pos[3 * i] = (float)P->x[i];
-        f->pos[3 * i + 1] = (float)P->y[i];
-        f->pos[3 * i + 2] = (float)P->z[i];
-        double v = 0;
-        if (by == COLOR_SPEED)
-            v = sqrt(P->vx[i] * P->vx[i] + P->vy[i] * P->vy[i] + P->vz[i] * P->vz[i]);
-        else if (by == COLOR_PRESSURE)
-            v = P->p[i];
-        else if (by == COLOR_DENSITY)
-            v = P->rho[i];
-        render_colormap(f->cmap, by == COLOR_NONE ? 0.25 : (v - f->cmin) / span, f->col + 3 * i);
-    }
-    if (render_draw_spheres(r, f->pos, NULL, s->prm.radius, f->col, NULL, (size_t)P->n))
-        return -1;
-    if (tank && tank->present && draw_prediction(r, s, tank))
-        return -1;
-
     /* HUD */
     struct sph_stats st;
     sph_stats(s, sc->probe.present ? sc->probe.min : NULL, sc->probe.present ? sc->probe.max : NULL,
@@ -448,5 +403,51 @@ int sph_film_draw(struct sph_film *f, struct render *r, struct frame_hud *hud,
                  by == COLOR_SPEED ? "speed (m/s)" : by == COLOR_PRESSURE ? "pressure (Pa)"
                                                                           : "density (kg/m^3)");
     }
+    double lo[3], hi[3];
+    for (int d = 0; d < 3; d++) {
+        lo[d] = d < dim ? s->dom_lo[d] : -s->prm.spacing;
+        hi[d] = d < dim ? s->dom_hi[d] : s->prm.spacing;
+    }
+    if (!f->have_camera) {
+        double dir[3] = {0.55, 0.5, 1.0};
+        film_camera(sc, lo, hi, dir, hud, &f->cam);
+        f->have_camera = 1;
+    }
+    render_set_camera(r, &f->cam);
+    film_report_scene(r, lo, hi, hud);
+    render_begin(r, sc->render.background);
+    if (draw_colliders(r, s))
+        return -1;
+    if (P->n > f->cap) {
+        int cap = P->n + P->n / 4 + 16;
+        float *p = realloc(f->pos, (size_t)cap * 3 * sizeof *p);
+        if (!p)
+            return -1;
+        f->pos = p;
+        float *c = realloc(f->col, (size_t)cap * 3 * sizeof *c);
+        if (!c)
+            return -1;
+        f->col = c;
+        f->cap = cap;
+    }
+    double span = f->cmax - f->cmin;
+    for (int i = 0; i < P->n; i++) {
+        f->pos[3 * i] = (float)P->x[i];
+        f->pos[3 * i + 1] = (float)P->y[i];
+        f->pos[3 * i + 2] = (float)P->z[i];
+        double v = 0;
+        if (by == COLOR_SPEED)
+            v = sqrt(P->vx[i] * P->vx[i] + P->vy[i] * P->vy[i] + P->vz[i] * P->vz[i]);
+        else if (by == COLOR_PRESSURE)
+            v = P->p[i];
+        else if (by == COLOR_DENSITY)
+            v = P->rho[i];
+        render_colormap(f->cmap, by == COLOR_NONE ? 0.25 : (v - f->cmin) / span, f->col + 3 * i);
+    }
+    if (render_draw_spheres(r, f->pos, NULL, s->prm.radius, f->col, NULL, (size_t)P->n))
+        return -1;
+    if (tank && tank->present && draw_prediction(r, s, tank))
+        return -1;
+
     return 0;
 }

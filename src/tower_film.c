@@ -133,15 +133,44 @@ int tower_film_draw(struct tower_film *f, struct render *r, struct frame_hud *hu
     const struct tower_model *m = &f->m;
     const struct scene *sc = f->sc;
     double L = f->L;
-    int w = sc->render.width, hh = sc->render.height;
+    /* HUD first: the camera keeps the scene out of its boxes */
+    char tb[32];
+    film_format_time(t, tb, sizeof tb);
+    snprintf(hud->title, sizeof hud->title, "Water tower - %s (perfect fluid)", sc->scene.name);
+    double lapse = f->t_end / sc->render.video_seconds;
+    overlay_line(hud, "t = %s   (time lapse x%.0f)", tb, lapse);
+    overlay_line(hud, "h = %.3f m above the orifice (H = %.3g m)", h, m->H);
+    overlay_line(hud, "v = %.3f m/s    Q = %.3f L/s", tower_jet_speed(m, h),
+                 tower_flow(m, h) * 1000);
+    overlay_line(hud, "range D = %.3f m   (D0 = %.3f m)", tower_jet_range(m, h), f->D0);
+    if (m->P > 0)
+        overlay_line(hud, "added pressure P = %.3g bar", m->P / 1e5);
+    if (m->cd != 1 || m->cv != 1)
+        overlay_line(hud, "Cd = %.3g   Cv = %.3g", m->cd, m->cv);
+    hud->has_inset = 1;
+    memset(&hud->inset, 0, sizeof hud->inset);
+    hud->inset_series[0] = (struct plot_series){f->it, f->ih, f->n, NULL, {0.0, 0.447, 0.698},
+                                                0, 2};
+    hud->inset.title = "level h(t)";
+    hud->inset.xlabel = f->tlabel;
+    hud->inset.ylabel = "h (m)";
+    hud->inset.nseries = 1;
+    hud->inset.xmin = 0;
+    hud->inset.xmax = f->t_end / f->tunit;
+    hud->inset.ymin = 0;
+    hud->inset.ymax = NAN;
+    hud->inset.marker = 1;
+    hud->inset.mx = t / f->tunit;
+    hud->inset.my = h;
+    double bmin[3] = {-0.5 * L - 0.3, 0, -0.5 * L};
+    double bmax[3] = {0.5 * L + f->D0 + 0.6, f->y_top, 0.5 * L};
     if (!f->have_camera) {
-        double bmin[3] = {-0.5 * L - 0.3, 0, -0.5 * L};
-        double bmax[3] = {0.5 * L + f->D0 + 0.6, f->y_top, 0.5 * L};
         double dir[3] = {0.12, 0.22, 1};
-        film_camera(sc, bmin, bmax, dir, (double)w / hh, &f->cam);
+        film_camera(sc, bmin, bmax, dir, hud, &f->cam);
         f->have_camera = 1;
     }
     render_set_camera(r, &f->cam);
+    film_report_scene(r, bmin, bmax, hud);
     render_begin(r, sc->render.background);
 
     double step = plot_nice_step(0, f->D0 + 0.5 * L, 8);
@@ -219,33 +248,5 @@ int tower_film_draw(struct tower_film *f, struct render *r, struct frame_hud *hu
             return -1;
     }
 
-    /* HUD */
-    char tb[32];
-    film_format_time(t, tb, sizeof tb);
-    snprintf(hud->title, sizeof hud->title, "Water tower - %s (perfect fluid)", sc->scene.name);
-    double lapse = f->t_end / sc->render.video_seconds;
-    overlay_line(hud, "t = %s   (time lapse x%.0f)", tb, lapse);
-    overlay_line(hud, "h = %.3f m above the orifice (H = %.3g m)", h, m->H);
-    overlay_line(hud, "v = %.3f m/s    Q = %.3f L/s", v_now, tower_flow(m, h) * 1000);
-    overlay_line(hud, "range D = %.3f m   (D0 = %.3f m)", D, f->D0);
-    if (m->P > 0)
-        overlay_line(hud, "added pressure P = %.3g bar", m->P / 1e5);
-    if (m->cd != 1 || m->cv != 1)
-        overlay_line(hud, "Cd = %.3g   Cv = %.3g", m->cd, m->cv);
-    hud->has_inset = 1;
-    memset(&hud->inset, 0, sizeof hud->inset);
-    hud->inset_series[0] = (struct plot_series){f->it, f->ih, f->n, NULL, {0.0, 0.447, 0.698},
-                                                0, 2};
-    hud->inset.title = "level h(t)";
-    hud->inset.xlabel = f->tlabel;
-    hud->inset.ylabel = "h (m)";
-    hud->inset.nseries = 1;
-    hud->inset.xmin = 0;
-    hud->inset.xmax = f->t_end / f->tunit;
-    hud->inset.ymin = 0;
-    hud->inset.ymax = NAN;
-    hud->inset.marker = 1;
-    hud->inset.mx = t / f->tunit;
-    hud->inset.my = h;
     return 0;
 }

@@ -8,12 +8,15 @@
  * order holds, the background stays background (within 2/255).
  */
 #include "helpers.h"
+#include <dirent.h>
 
 #include <math.h>
 
 #include "fluid/image.h"
 #include "fluid/overlay.h"
 #include "fluid/render.h"
+#include "fluid/runner.h"
+#include "fluid/scene.h"
 #include "fluid/video.h"
 
 #define W 320
@@ -343,6 +346,83 @@ static void test_colormap(void **state)
     }
 }
 
+/* The layout: for every shipped scene, the scene's bounds as the film frames
+ * them (hud->scene_box) meet none of the read-out boxes (panel, inset,
+ * colour bar), on the first frame and after the read-out has changed. */
+static int overlaps(const double a[4], const double b[4])
+{
+    return a[0] < b[2] && b[0] < a[2] && a[1] < b[3] && b[1] < a[3];
+}
+
+static void check_layout(const char *path)
+{
+    struct scene *sc = calloc(1, sizeof *sc);
+    struct scene_error e;
+    const char *sets[] = {"render.msaa=1"};
+    assert_int_equal(scene_load(sc, path, sets, 1, &e), 0);
+    const struct sim_ops *ops = sc->scene.kind == SCENE_TOWER ? &tower_scene_ops : &sph_scene_ops;
+    struct run_options o = {0};
+    o.quiet = 1;
+    char err[512];
+    void *sim = ops->create(sc, &o, err, sizeof err);
+    assert_non_null(sim);
+    struct render *r = render_create(sc->render.width, sc->render.height, 1, err, sizeof err);
+    assert_non_null(r);
+    struct frame_hud *hud = calloc(1, sizeof *hud);
+    int nf = ops->nframes(sim);
+    int frames[2] = {0, nf / 2};
+    for (int f = 0; f < 2; f++) {
+        if (f == 1 && sc->scene.kind == SCENE_SPH)
+            break; /* the SPH read-out's shape is that of frame 0 (advancing costs seconds) */
+        assert_int_equal(ops->advance(sim, ops->frame_time(sim, frames[f]), err, sizeof err), 0);
+        overlay_clear(hud);
+        assert_int_equal(ops->draw(sim, r, hud), 0);
+        assert_true(hud->has_scene);
+        double box[4][4];
+        int nb = overlay_boxes(hud, sc->render.width, sc->render.height, box, 4);
+        assert_true(nb >= 1); /* the read-out panel at least */
+        for (int b = 0; b < nb; b++) {
+            if (overlaps(hud->scene_box, box[b]))
+                print_error("%s: the scene [%.0f %.0f %.0f %.0f] px meets read-out box %d "
+                            "[%.0f %.0f %.0f %.0f]\n",
+                            path, hud->scene_box[0], hud->scene_box[1], hud->scene_box[2],
+                            hud->scene_box[3], b, box[b][0], box[b][1], box[b][2], box[b][3]);
+            assert_false(overlaps(hud->scene_box, box[b]));
+        }
+        /* and the scene still fills a fair part of the frame */
+        double sw = hud->scene_box[2] - hud->scene_box[0], sh = hud->scene_box[3] - hud->scene_box[1];
+        assert_true(sw > 0.3 * sc->render.width || sh > 0.3 * sc->render.height);
+    }
+    free(hud);
+    render_destroy(r);
+    ops->destroy(sim);
+    free(sc);
+}
+
+static void test_layout_every_scene(void **state)
+{
+    (void)state;
+    const char *dirs[] = {"scenes", "scenes/verification"};
+    int n = 0;
+    for (int d = 0; d < 2; d++) {
+        DIR *dp = opendir(dirs[d]);
+        assert_non_null(dp);
+        struct dirent *en;
+        while ((en = readdir(dp))) {
+            size_t l = strlen(en->d_name);
+            if (l < 7 || strcmp(en->d_name + l - 6, ".scene"))
+                continue;
+            char path[600];
+            snprintf(path, sizeof path, "%s/%s", dirs[d], en->d_name);
+            check_layout(path);
+            n++;
+        }
+        closedir(dp);
+    }
+    print_message("layout checked for %d shipped scenes\n", n);
+    assert_true(n >= 15);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -354,6 +434,7 @@ int main(void)
         cmocka_unit_test(test_video_clip),
         cmocka_unit_test(test_hud_text),
         cmocka_unit_test(test_colormap),
+        cmocka_unit_test(test_layout_every_scene),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -14,10 +14,14 @@ struct render_camera;
 struct frame_hud;
 
 /* Resolve the camera: explicit [camera] position/look_at win, otherwise frame
- * the box [bmin, bmax] from direction dir.  2D scenes default to an
- * orthographic view down -z. */
+ * the box [bmin, bmax] from direction dir, inside the part of the frame
+ * that hud's read-out boxes leave free (hud may be NULL: the whole frame).
+ * 2D scenes default to an orthographic view down -z. */
 void film_camera(const struct scene *sc, const double bmin[3], const double bmax[3],
-                 const double dir[3], double aspect, struct render_camera *cam);
+                 const double dir[3], const struct frame_hud *hud, struct render_camera *cam);
+/* Record where the bounds [bmin, bmax] land on the frame (hud->scene_box). */
+void film_report_scene(struct render *r, const double bmin[3], const double bmax[3],
+                       struct frame_hud *hud);
 
 /* A ground plane y = 0 over [x0, x1] x [z0, z1] with marks every `step` m
  * from x = xref along +x; labels ("2 m") go into the HUD. */

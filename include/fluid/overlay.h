@@ -38,6 +38,10 @@ struct frame_hud {
     /* Free labels at pixel positions (distance marks, ...). */
     struct hud_label labels[HUD_MAX_LABELS];
     int nlabels;
+    /* Where the film put the scene's bounds, x0 y0 x1 y1 px (has_scene):
+     * for the layout test. */
+    int has_scene;
+    double scene_box[4];
     /* Message shown big in the middle (failure reason in a sweep tile). */
     char banner[160];
 };
@@ -46,6 +50,11 @@ void overlay_clear(struct frame_hud *hud);
 /* printf a new line of the read-out; silently ignores lines past the max. */
 void overlay_line(struct frame_hud *hud, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 void overlay_label(struct frame_hud *hud, double x, double y, const double rgb[3], const char *text);
+
+/* The read-out boxes (panel, inset, colour bar) the HUD will paint on a
+ * w x h frame, as x0 y0 x1 y1 in pixels (y down); returns how many.  The
+ * automatic camera keeps the scene out of them. */
+int overlay_boxes(const struct frame_hud *hud, int w, int h, double box[][4], int max);
 
 /* Paint the HUD onto a BGRA frame (rows top-down).  0 on success. */
 int overlay_draw(uint8_t *bgra, int w, int h, int stride, const struct frame_hud *hud);

@@ -31,6 +31,9 @@ struct render_camera {
     double fov_deg;       /* perspective: vertical field of view */
     double half_height;   /* orthographic: half the visible height, m */
     double znear, zfar;   /* m, > 0 */
+    /* Where the picture goes in the frame: x0 y0 x1 y1 as fractions of the
+     * frame, y down (an off-axis projection); all 0 = the whole frame. */
+    double view[4];
 };
 
 enum render_colormap { RENDER_CMAP_VIRIDIS, RENDER_CMAP_WATER, RENDER_CMAP_COOLWARM };
@@ -41,8 +44,12 @@ struct render *render_create(int w, int h, int msaa, char *err, size_t cap);
 void render_destroy(struct render *r);
 
 void render_set_camera(struct render *r, const struct render_camera *cam);
+/* Where p lands (pixels, y down) on a w x h frame seen by cam. */
+void render_camera_project(const struct render_camera *cam, int w, int h, const double p[3],
+                           double *px, double *py);
 /* Frame the box [bmin, bmax]: look at its centre from direction dir (from
- * the target towards the eye), at a distance that shows all of it. */
+ * the target towards the eye), at a distance that shows all of it.  aspect
+ * is that of the part of the frame it goes in (cam->view). */
 void render_camera_frame_box(struct render_camera *cam, const double bmin[3],
                              const double bmax[3], const double dir[3], int ortho,
                              double aspect);
