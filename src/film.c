@@ -86,8 +86,6 @@ void film_camera(const struct scene *sc, const double bmin[3], const double bmax
             hw += fabs(sv[i] / ls) * e;
             hh += fabs(uv[i] / lu) * e;
         }
-        if (!ortho) /* perspective frames the bounding sphere */
-            hw = hh = fmax(hw, hh);
         double r[4];
         free_rect(box, nb, w, h, fmax(hw, 1e-9), fmax(hh, 1e-9), fmax(10.0, h / 42.0) * 0.6, r);
         cam->view[0] = r[0] / w, cam->view[1] = r[1] / h;
@@ -96,27 +94,43 @@ void film_camera(const struct scene *sc, const double bmin[3], const double bmax
     }
     render_camera_frame_box(cam, bmin, bmax, d, ortho, aspect);
     if (cam->view[2] > cam->view[0]) {
-        /* frame_box fits the bounding sphere a little tightly (its corners
-         * are what show): step back until the corners are inside the free
-         * rectangle */
+        /* frame_box fits the bounding sphere: instead, the closest camera
+         * (bisection on its distance, or on the orthographic height) whose
+         * picture of the box's corners stays inside the free rectangle */
         double r[4] = {cam->view[0] * w, cam->view[1] * h, cam->view[2] * w, cam->view[3] * h};
-        for (int it = 0; it < 60; it++) {
-            double x0 = HUGE_VAL, y0 = HUGE_VAL, x1 = -HUGE_VAL, y1 = -HUGE_VAL;
-            for (int k = 0; k < 8; k++) {
-                double p[3] = {k & 1 ? bmax[0] : bmin[0], k & 2 ? bmax[1] : bmin[1],
-                               k & 4 ? bmax[2] : bmin[2]}, px, py;
-                render_camera_project(cam, w, h, p, &px, &py);
-                x0 = fmin(x0, px), y0 = fmin(y0, py), x1 = fmax(x1, px), y1 = fmax(y1, py);
-            }
-            if (x0 >= r[0] && y0 >= r[1] && x1 <= r[2] && y1 <= r[3])
-                break;
+        struct render_camera base = *cam;
+        double lo = 0.2, hi = 5.0;
+        for (int it = 0; it < 40; it++) {
+            double k = 0.5 * (lo + hi);
+            struct render_camera t = base;
             if (ortho) {
-                cam->half_height *= 1.03;
+                t.half_height *= k;
             } else {
                 for (int i = 0; i < 3; i++)
-                    cam->eye[i] = cam->target[i] + 1.03 * (cam->eye[i] - cam->target[i]);
-                cam->zfar *= 1.03;
+                    t.eye[i] = t.target[i] + k * (t.eye[i] - t.target[i]);
+                t.znear *= k;
+                t.zfar *= k;
             }
+            int inside = 1;
+            for (int q = 0; q < 8 && inside; q++) {
+                double p[3] = {q & 1 ? bmax[0] : bmin[0], q & 2 ? bmax[1] : bmin[1],
+                               q & 4 ? bmax[2] : bmin[2]}, px, py;
+                render_camera_project(&t, w, h, p, &px, &py);
+                inside = px >= r[0] && py >= r[1] && px <= r[2] && py <= r[3];
+            }
+            if (inside)
+                hi = k;
+            else
+                lo = k;
+        }
+        double k = hi * 1.02; /* a little air around the corners */
+        if (ortho) {
+            cam->half_height = base.half_height * k;
+        } else {
+            for (int i = 0; i < 3; i++)
+                cam->eye[i] = base.target[i] + k * (base.eye[i] - base.target[i]);
+            cam->znear = base.znear * k;
+            cam->zfar = base.zfar * k;
         }
     }
     if (!isnan(c->look_at[0]))

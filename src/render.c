@@ -43,6 +43,8 @@ struct render {
     int next_group;
     char backend[128];
     double draw_ms, readback_ms;
+    uint8_t *image;  /* render_draw_image: BGRA, straight alpha */
+    int has_image;
 };
 
 /* ---- small matrix helpers (column-major, as GL wants) ------------------ */
@@ -493,6 +495,7 @@ void render_destroy(struct render *r)
     free(r->lines.v);
     free(r->tri_group);
     free(r->pixels);
+    free(r->image);
     free(r);
 }
 
@@ -520,6 +523,33 @@ void render_begin(struct render *r, const double background[3])
     memcpy(r->bg, background, sizeof r->bg);
     r->spheres.n = r->tri_opaque.n = r->tri_clear.n = r->lines.n = 0;
     r->next_group = 0;
+    r->has_image = 0;
+}
+
+int render_draw_image(struct render *r, const uint8_t *bgra)
+{
+    if (!r->image && !(r->image = fluid_alloc((size_t)r->w * (size_t)r->h, 4, "frame image")))
+        return -1;
+    memcpy(r->image, bgra, (size_t)r->w * (size_t)r->h * 4);
+    r->has_image = 1;
+    return 0;
+}
+
+/* Straight-alpha "over" onto the resolved frame. */
+static void composite_image(struct render *r)
+{
+    const size_t n = (size_t)r->w * (size_t)r->h;
+    const uint8_t *src = r->image;
+    uint8_t *dst = r->pixels;
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < n; i++) {
+        unsigned a = src[4 * i + 3];
+        if (!a)
+            continue;
+        for (int c = 0; c < 3; c++)
+            dst[4 * i + c] =
+                (uint8_t)((src[4 * i + c] * a + dst[4 * i + c] * (255u - a) + 127u) / 255u);
+    }
 }
 
 int render_draw_spheres(struct render *r, const float *xyz, const float *radii, double radius,
@@ -801,6 +831,8 @@ int render_finish(struct render *r)
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
     glBlitFramebuffer(0, 0, r->w, r->h, 0, 0, r->w, r->h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
     glFinish();
+    if (r->has_image)
+        composite_image(r);
     r->draw_ms = 1e3 * (t1 - t0);
     r->readback_ms = 1e3 * (util_now() - t1);
     GLenum e = glGetError();

@@ -415,6 +415,7 @@ static const char *const eos_names[] = {"gas", "tait", NULL};
 static const char *const shape_names[] = {"plane", "sphere", "box", "cylinder", "tank", NULL};
 static const char *const wall_names[] = {"+x", "-x", "+z", "-z", NULL};
 static const char *const color_names[] = {"speed", "pressure", "density", "none", NULL};
+static const char *const style_names[] = {"auto", "surface", "spheres", NULL};
 static const char *const proj_names[] = {"auto", "perspective", "orthographic", NULL};
 static const char *const boundary_names[] = {"particles", "implicit", NULL};
 static const char *const vtk_format_names[] = {"ascii", "binary", NULL};
@@ -569,6 +570,9 @@ static const struct key_def keys[] = {
     {"render", "msaa", T_INT, RE(msaa), "4", 1, 16, 0, K_ALL, NULL, "", "samples per pixel"},
     {"render", "video_seconds", T_NUM, RE(video_seconds), "20", 0, 3600, F_LO_OPEN, K_TOWER, NULL,
      "s", "length of the tower film (time lapse)"},
+    {"render", "style", T_ENUM, RE(style), "auto", 0, 0, 0, K_SPH, style_names, "",
+     "water as a surface (2D: a filled liquid region), spheres, or auto (surface in 2D, "
+     "spheres in 3D)"},
     {"render", "color_by", T_ENUM, RE(color_by), "speed", 0, 0, 0, K_SPH, color_names, "",
      "particle colour: speed | pressure | density | none"},
     {"render", "color_min", T_NUM, RE(color_min), "auto", -1e12, 1e12, F_AUTO, K_SPH, NULL, "",
@@ -1048,6 +1052,12 @@ static int validate(struct raw *r, struct scene *sc, struct scene_error *err)
                      "most %g: shorten scene.duration or lower scene.fps",
                 key_where(r, "scene", 0, "duration", at, sizeof at), frames,
                 (double)SCENE_MAX_FRAMES);
+        return -1;
+    }
+    if (sc->render.style == STYLE_SURFACE && dim == 3) {
+        set_err(err, "%s: render.style: surface is drawn for 2D scenes so far; expected spheres "
+                     "or auto in 3D",
+                key_where(r, "render", 0, "style", at, sizeof at));
         return -1;
     }
     struct scene_fluid *fl = &sc->fluid;

@@ -29,6 +29,9 @@ struct sph_film {
     int cap;
     double cmin, cmax;
     int cmap;
+    /* the 2D surface: the splatted field, its colour, the image */
+    float *field, *tint;
+    uint8_t *img;
 };
 
 void sph_film_color_range(const struct scene *sc, const struct sph *s, double *lo, double *hi)
@@ -78,6 +81,9 @@ void sph_film_destroy(struct sph_film *f)
         return;
     free(f->pos);
     free(f->col);
+    free(f->field);
+    free(f->tint);
+    free(f->img);
     free(f);
 }
 
@@ -364,6 +370,95 @@ static int draw_prediction(struct render *r, const struct sph *s, const struct s
     return render_draw_lines(r, seg, (size_t)n, line);
 }
 
+/* The 2D surface (render.style = surface): every particle splats
+ * w = (1 - d^2 / R^2)^3, R = SURF_RADIUS spacings, into a field on the
+ * frame's pixels (with its colour, weighted alike); the liquid is where the
+ * field passes SURF_LEVEL, drawn as one filled region with an antialiased
+ * edge and a light band along its free surface.  With R = 1.5 s and the
+ * level 0.5 an isolated particle still shows, as a droplet of 0.68 s radius,
+ * and a flat surface sits 0.24 s (half a particle radius) beyond the last
+ * row's spheres; inside a lattice the field is 1.69 and nowhere below 1.88
+ * between particles, so the inside has no holes. */
+#define SURF_RADIUS 1.5
+#define SURF_LEVEL 0.5
+
+static int draw_surface_2d(struct sph_film *f, struct render *r, const struct sph *s)
+{
+    const struct scene *sc = f->sc;
+    const int W = sc->render.width, H = sc->render.height;
+    const size_t np = (size_t)W * (size_t)H;
+    if (!f->field) {
+        f->field = fluid_alloc(np, sizeof *f->field, "surface field");
+        f->tint = fluid_alloc(np * 3, sizeof *f->tint, "surface field");
+        f->img = fluid_alloc(np, 4, "surface image");
+        if (!f->field || !f->tint || !f->img)
+            return -1;
+    }
+    memset(f->field, 0, np * sizeof *f->field);
+    memset(f->tint, 0, np * 3 * sizeof *f->tint);
+    const struct sph_particles *P = &s->P;
+    const double R = SURF_RADIUS * s->prm.spacing * render_pixels_per_metre(r, 1.0);
+    const double R2 = R * R;
+    const int tinted = sc->render.color_by != COLOR_NONE;
+    for (int i = 0; i < P->n; i++) {
+        double p[3] = {P->x[i], P->y[i], P->z[i]}, px, py;
+        render_project(r, p, &px, &py);
+        int x0 = (int)floor(px - R), x1 = (int)ceil(px + R);
+        int y0 = (int)floor(py - R), y1 = (int)ceil(py + R);
+        x0 = x0 < 0 ? 0 : x0, y0 = y0 < 0 ? 0 : y0;
+        x1 = x1 >= W ? W - 1 : x1, y1 = y1 >= H ? H - 1 : y1;
+        const float *c = f->col + 3 * i;
+        for (int y = y0; y <= y1; y++) {
+            double dy = y + 0.5 - py;
+            for (int x = x0; x <= x1; x++) {
+                double dx = x + 0.5 - px, q = (dx * dx + dy * dy) / R2;
+                if (q >= 1)
+                    continue;
+                float w = (float)((1 - q) * (1 - q) * (1 - q));
+                size_t k = (size_t)y * (size_t)W + (size_t)x;
+                f->field[k] += w;
+                if (tinted) {
+                    f->tint[3 * k] += w * c[0];
+                    f->tint[3 * k + 1] += w * c[1];
+                    f->tint[3 * k + 2] += w * c[2];
+                }
+            }
+        }
+    }
+    const float water[3] = {0.10f, 0.38f, 0.74f}, foam[3] = {0.80f, 0.90f, 0.98f};
+#pragma omp parallel for schedule(static)
+    for (size_t k = 0; k < np; k++) {
+        float phi = f->field[k];
+        uint8_t *o = f->img + 4 * k;
+        if (phi < SURF_LEVEL - 0.06f) {
+            o[0] = o[1] = o[2] = o[3] = 0;
+            continue;
+        }
+        float col[3];
+        for (int c = 0; c < 3; c++)
+            col[c] = tinted ? 0.4f * water[c] + 0.6f * f->tint[3 * k + c] / phi : water[c];
+        /* the band near the level: the free surface (and spray) lit */
+        float e = (phi - SURF_LEVEL) / 0.45f;
+        e = e < 0 ? 0 : e > 1 ? 1 : e;
+        float lit = (1 - e) * (1 - e) * 0.75f;
+        float a = (phi - (SURF_LEVEL - 0.06f)) / 0.12f; /* antialiased edge */
+        a = a > 1 ? 1 : a;
+        o[0] = (uint8_t)(255 * (col[2] + (foam[2] - col[2]) * lit)); /* BGRA */
+        o[1] = (uint8_t)(255 * (col[1] + (foam[1] - col[1]) * lit));
+        o[2] = (uint8_t)(255 * (col[0] + (foam[0] - col[0]) * lit));
+        o[3] = (uint8_t)(255 * 0.94f * a);
+    }
+    return render_draw_image(r, f->img);
+}
+
+int sph_film_style(const struct scene *sc)
+{
+    int st = sc->render.style;
+    if (st == STYLE_AUTO)
+        st = sc->scene.dim == 2 ? STYLE_SURFACE : STYLE_SPHERES;
+    return st;
+}
+
 int sph_film_draw(struct sph_film *f, struct render *r, struct frame_hud *hud,
                   const struct sph *s, const struct sph_tank *tank)
 {
@@ -444,8 +539,12 @@ int sph_film_draw(struct sph_film *f, struct render *r, struct frame_hud *hud,
             v = P->rho[i];
         render_colormap(f->cmap, by == COLOR_NONE ? 0.25 : (v - f->cmin) / span, f->col + 3 * i);
     }
-    if (render_draw_spheres(r, f->pos, NULL, s->prm.radius, f->col, NULL, (size_t)P->n))
+    if (sph_film_style(sc) == STYLE_SURFACE && dim == 2) {
+        if (draw_surface_2d(f, r, s))
+            return -1;
+    } else if (render_draw_spheres(r, f->pos, NULL, s->prm.radius, f->col, NULL, (size_t)P->n)) {
         return -1;
+    }
     if (tank && tank->present && draw_prediction(r, s, tank))
         return -1;
 

@@ -162,8 +162,11 @@ int tower_film_draw(struct tower_film *f, struct render *r, struct frame_hud *hu
     hud->inset.marker = 1;
     hud->inset.mx = t / f->tunit;
     hud->inset.my = h;
-    double bmin[3] = {-0.5 * L - 0.3, 0, -0.5 * L};
-    double bmax[3] = {0.5 * L + f->D0 + 0.6, f->y_top, 0.5 * L};
+    /* the tower, the jet's reach, and the ground's distance marks in front
+     * (with room below them for their labels) */
+    double mark = plot_nice_step(0, f->D0 + 0.5 * L, 8);
+    double bmin[3] = {-0.5 * L - 0.3, -0.08 * (f->y_top + L), -0.5 * L};
+    double bmax[3] = {0.5 * L + f->D0 + 0.6, f->y_top, 0.5 * L + 2 * mark};
     if (!f->have_camera) {
         double dir[3] = {0.12, 0.22, 1};
         film_camera(sc, bmin, bmax, dir, hud, &f->cam);

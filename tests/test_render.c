@@ -17,6 +17,9 @@
 #include "fluid/render.h"
 #include "fluid/runner.h"
 #include "fluid/scene.h"
+#include "fluid/sph.h"
+#include "fluid/sph_film.h"
+#include "fluid/sph_scene.h"
 #include "fluid/video.h"
 
 #define W 320
@@ -399,6 +402,87 @@ static void check_layout(const char *path)
     free(sc);
 }
 
+/* The 2D surface: a slab is one filled region with no holes and no bloat
+ * beyond 1.5 particle radii, and an isolated particle still shows. */
+static int is_water(const uint8_t *px) /* BGRA: clearly blue, not the grey background */
+{
+    return px[0] > px[2] + 60;
+}
+
+static void test_surface_2d(void **state)
+{
+    (void)state;
+    char scene[128];
+    write_temp(scene, sizeof scene, ".scene",
+               "[scene]\nname = slab\nkind = sph\ndim = 2\nduration = 0.1\ngravity = 0 0\n"
+               "[fluid]\nparticle_spacing = 0.02\n"
+               "[block]\nmin = 0 0\nmax = 0.8 0.2\n"
+               "[block]\nmin = 1.0 0.3\nmax = 1.02 0.32\n" /* one particle, alone */
+               "[domain]\nmin = -0.2 -0.2\nmax = 1.3 0.6\n"
+               "[render]\nwidth = 640\nheight = 360\nmsaa = 1\nhud = false\ncolor_by = none\n");
+    struct scene *sc = calloc(1, sizeof *sc);
+    struct scene_error e;
+    assert_int_equal(scene_load(sc, scene, NULL, 0, &e), 0);
+    assert_int_equal(sph_film_style(sc), STYLE_SURFACE); /* auto, in 2D */
+    char err[256];
+    struct sph *s = sph_create_from_scene(sc, err, sizeof err);
+    assert_non_null(s);
+    struct sph_film *f = sph_film_create(sc, s);
+    struct render *r = render_create(640, 360, 1, err, sizeof err);
+    struct frame_hud *hud = calloc(1, sizeof *hud);
+    assert_int_equal(sph_film_draw(f, r, hud, s, NULL), 0);
+    assert_int_equal(render_finish(r), 0);
+    int w, h, stride;
+    uint8_t *px = render_pixels(r, &w, &h, &stride);
+    double ppm = render_pixels_per_metre(r, 1.0), rad = 0.01 * ppm; /* particle radius, px */
+    /* the slab's outline: the outer particles' spheres (centres 0.01 .. 0.79 x 0.01 .. 0.19) */
+    double a[3] = {0.0, 0.0, 0}, b[3] = {0.8, 0.2, 0}, ax, ay, bx, by;
+    render_project(r, a, &ax, &ay);
+    render_project(r, b, &bx, &by);
+    int holes = 0, bloat = 0, inside = 0;
+    double slack = 1.5 * rad;
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            double cx = x + 0.5, cy = y + 0.5;
+            int water = is_water(px + (size_t)y * (size_t)stride + 4 * (size_t)x);
+            int in = cx > ax + rad && cx < bx - rad && cy > by + rad && cy < ay - rad;
+            int near = cx > ax - slack && cx < bx + slack && cy > by - slack && cy < ay + slack;
+            inside += in;
+            holes += in && !water;
+            double d3[3] = {1.01, 0.31, 0}, dx, dy;
+            render_project(r, d3, &dx, &dy);
+            int drop = hypot(cx - dx, cy - dy) < 3 * rad;
+            bloat += water && !near && !drop;
+        }
+    print_message("surface 2D: %d px inside the slab, %d holes, %d px beyond 1.5 radii "
+                  "(radius %.1f px)\n",
+                  inside, holes, bloat, rad);
+    assert_true(inside > 10000);
+    assert_int_equal(holes, 0);
+    assert_int_equal(bloat, 0);
+    /* the lone particle: a droplet at its place */
+    double d3[3] = {1.01, 0.31, 0}, dx, dy;
+    render_project(r, d3, &dx, &dy);
+    assert_true(is_water(px + (size_t)dy * (size_t)stride + 4 * (size_t)dx));
+    /* spheres are still there when asked for */
+    sc->render.style = STYLE_SPHERES;
+    overlay_clear(hud);
+    assert_int_equal(sph_film_draw(f, r, hud, s, NULL), 0);
+    assert_int_equal(render_finish(r), 0);
+    px = render_pixels(r, &w, &h, &stride);
+    /* a sphere's centre pixel is shaded, not the background (0.93 0.95 0.97) */
+    double c3[3] = {0.41, 0.11, 0}, cx, cy;
+    render_project(r, c3, &cx, &cy);
+    const uint8_t *q = px + (size_t)cy * (size_t)stride + 4 * (size_t)cx;
+    assert_true(abs(q[0] - 247) + abs(q[1] - 242) + abs(q[2] - 237) > 60);
+    free(hud);
+    render_destroy(r);
+    sph_film_destroy(f);
+    sph_destroy(s);
+    free(sc);
+    remove(scene);
+}
+
 static void test_layout_every_scene(void **state)
 {
     (void)state;
@@ -435,6 +519,7 @@ int main(void)
         cmocka_unit_test(test_hud_text),
         cmocka_unit_test(test_colormap),
         cmocka_unit_test(test_layout_every_scene),
+        cmocka_unit_test(test_surface_2d),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -61,6 +61,10 @@ int render_draw_spheres(struct render *r, const float *xyz, const float *radii, 
                         const float *colors, const double rgb[3], size_t n);
 /* n segments: 6n floats (two endpoints each). */
 int render_draw_lines(struct render *r, const float *xyz, size_t n, const double rgba[4]);
+/* An image composited over the frame after every 3D draw (before the HUD):
+ * BGRA with straight alpha, rows top-down, the frame's size; for this frame
+ * only (render_begin forgets it).  0 ok. */
+int render_draw_image(struct render *r, const uint8_t *bgra);
 /* n triangles: 9n floats; lit by their face normal; alpha < 1 is drawn
  * translucent after everything opaque. */
 int render_draw_triangles(struct render *r, const float *xyz, size_t n, const double rgba[4]);

@@ -22,6 +22,9 @@
 enum scene_kind { SCENE_TOWER = 0, SCENE_SPH = 1 };
 enum scene_wall { WALL_PX, WALL_NX, WALL_PZ, WALL_NZ };
 enum scene_color_by { COLOR_SPEED, COLOR_PRESSURE, COLOR_DENSITY, COLOR_NONE };
+/* How SPH water is drawn: auto = surface in 2D, spheres in 3D (the 3D
+ * screen-space surface is not built yet). */
+enum scene_style { STYLE_AUTO, STYLE_SURFACE, STYLE_SPHERES };
 enum scene_projection { PROJ_AUTO, PROJ_PERSPECTIVE, PROJ_ORTHOGRAPHIC };
 
 #define SCENE_MAX_BLOCKS 16
@@ -118,6 +121,7 @@ struct scene_render {
     int color_by;         /* enum scene_color_by */
     double color_min, color_max; /* range of the colour map; NAN = auto */
     int hud;                     /* bool */
+    int style;                   /* enum scene_style */
 };
 
 struct scene_camera {

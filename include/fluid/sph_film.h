@@ -24,4 +24,8 @@ int sph_film_draw(struct sph_film *f, struct render *r, struct frame_hud *hud,
  * the [render] keys are auto). */
 void sph_film_color_range(const struct scene *sc, const struct sph *s, double *lo, double *hi);
 
+/* The style a scene's water is drawn in (render.style, auto resolved):
+ * STYLE_SURFACE or STYLE_SPHERES. */
+int sph_film_style(const struct scene *sc);
+
 #endif
