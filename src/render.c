@@ -36,6 +36,15 @@ struct render {
     float view[16], proj[16];
     double bg[3];
     struct fbuf spheres; /* x y z r cr cg cb per sphere */
+    struct fbuf fluid;   /* render_draw_fluid: the same layout */
+    int fluid_tinted;
+    /* the screen-space fluid (render_draw_fluid): programs, targets */
+    GLuint prog_fdepth, prog_fthick, prog_blur, prog_comp;
+    GLuint fbo_fd, tex_fd, depth_fd;   /* fluid depth (R32F, view z) + a copy of the scene depth */
+    GLuint fbo_th, tex_th, depth_th;   /* back surface (R32F view z), half resolution */
+    GLuint fbo_b1, tex_b1, fbo_b2, tex_b2; /* the smoothing's ping-pong */
+    GLuint tex_scene;                  /* the scene behind, for refraction */
+    int fluid_ready;
     struct fbuf tri_opaque, tri_clear; /* per vertex: x y z nx ny nz r g b a */
     struct fbuf lines;    /* per vertex: x y z r g b a */
     int *tri_group;       /* translucent triangle -> face group (a quad = 1 group) */
@@ -332,6 +341,146 @@ static const char *line_vs =
 static const char *line_fs = "#version 330 core\n"
                              "in vec4 v_col; out vec4 frag; void main(){ frag = v_col; }\n";
 
+/* ---- screen-space fluid: van der Laan, Green and Sainz, "Screen space fluid
+ * rendering with curvature flow" (I3D 2009), with a bilateral filter of the
+ * depth limited in range (in the spirit of Truong and Yuksel's narrow-range
+ * filter, I3D 2018): spheres into a depth and a thickness buffer, the depth
+ * smoothed (separable, radius in world units), normals from the smoothed
+ * depth, then Fresnel reflection of a sky, refraction of the scene behind
+ * offset by the normal, Beer-Lambert absorption by the thickness, and a
+ * specular highlight. */
+/* The fluid passes draw each sphere as one point sprite (a quarter of the
+ * vertices of the quads the solid spheres use: on llvmpipe the instanced
+ * quads' vertex work was most of the pass); the fragment shader casts the
+ * pixel's own ray (from gl_FragCoord through the inverse projection). */
+static const char *fluid_vs =
+    "#version 330 core\n"
+    "layout(location=1) in vec4 sphere;\n"
+    "layout(location=2) in vec3 color;\n"
+    "uniform mat4 view, proj; uniform int ortho; uniform float px_per_m; uniform int back;\n"
+    "flat out vec3 v_center; flat out float v_radius; flat out vec3 v_color;\n"
+    "void main(){\n"
+    "  vec3 c = (view * vec4(sphere.xyz, 1.0)).xyz; float r = sphere.w;\n"
+    /* the sprite sits at the sphere's front point: the rasteriser's depth
+     * is then close enough for the depth test, and the fragment shader
+     * need not write depth, which keeps llvmpipe's early depth test */
+    "  float side = back != 0 ? -1.0 : 1.0;\n"
+    "  vec3 front = ortho != 0 ? c + side * vec3(0.0, 0.0, r) : c - side * r * normalize(c);\n"
+    "  gl_Position = proj * vec4(front, 1.0);\n"
+    "  float d = ortho != 0 ? 1.0 : max(-c.z - r, 1e-4);\n"
+    "  gl_PointSize = max(2.0 * r * px_per_m / d * 1.05 + 2.0, 1.0);\n"
+    "  v_center = c; v_radius = r; v_color = color;\n"
+    "}\n";
+
+#define FLUID_IMPOSTOR_FS_HEAD                                                                    \
+    "#version 330 core\n"                                                                        \
+    "flat in vec3 v_center; flat in float v_radius; flat in vec3 v_color;\n"                    \
+    "uniform mat4 proj; uniform int ortho; uniform vec2 size;\n"                                 \
+    "out vec4 frag;\n"                                                                           \
+    "void main(){\n"                                                                             \
+    "  vec2 ndc = gl_FragCoord.xy / size * 2.0 - 1.0;\n"                                        \
+    "  vec3 ro, rd;\n"                                                                           \
+    "  if (ortho != 0) {\n"                                                                      \
+    "    ro = vec3((ndc.x - proj[3][0]) / proj[0][0], (ndc.y - proj[3][1]) / proj[1][1], 0.0);\n" \
+    "    rd = vec3(0.0, 0.0, -1.0);\n"                                                          \
+    "  } else {\n"                                                                               \
+    "    ro = vec3(0.0);\n"                                                                      \
+    "    rd = normalize(vec3((ndc.x + proj[2][0]) / proj[0][0], (ndc.y + proj[2][1]) / proj[1][1], -1.0));\n" \
+    "  }\n"                                                                                      \
+    "  vec3 oc = ro - v_center; float b = dot(oc, rd);\n"                                        \
+    "  float q = dot(oc, oc) - v_radius * v_radius; float disc = b * b - q;\n"                   \
+    "  if (disc < 0.0) discard;\n"
+
+/* front: the nearest surface's view z, and its particle's tint */
+static const char *fdepth_fs = FLUID_IMPOSTOR_FS_HEAD
+    "  float t = -b - sqrt(disc); vec3 p = ro + t * rd;\n"
+    "  frag = vec4(p.z, v_color);\n"
+    "}\n";
+
+/* back: the farthest surface's view z (the thickness is front - back) */
+static const char *fthick_fs = FLUID_IMPOSTOR_FS_HEAD
+    "  float t = -b + sqrt(disc); vec3 p = ro + t * rd;\n"
+    "  frag = vec4(p.z, 0.0, 0.0, 1.0);\n"
+    "}\n";
+
+static const char *screen_vs =
+    "#version 330 core\n"
+    "layout(location=0) in vec2 corner;\n"
+    "void main(){ gl_Position = vec4(corner, 0.0, 1.0); }\n";
+
+/* One direction of the depth smoothing: a Gaussian in pixels whose width is
+ * world_r at the pixel's depth, times a range weight that keeps apart depths
+ * more than sigma_z apart (droplets in front of the body stay droplets). */
+static const char *blur_fs =
+    "#version 330 core\n"
+    "uniform sampler2D src; uniform ivec2 dir; uniform float px_per_m; uniform float world_r;\n"
+    "uniform float sigma_z; uniform int ortho; out vec4 frag;\n"
+    "void main(){\n"
+    "  ivec2 size = textureSize(src, 0); ivec2 c = ivec2(gl_FragCoord.xy);\n"
+    "  float d0 = texelFetch(src, c, 0).r;\n"
+    "  if (d0 == 0.0) { frag = vec4(0.0); return; }\n"
+    "  float rpx = ortho != 0 ? world_r * px_per_m : world_r * px_per_m / max(-d0, 1e-4);\n"
+    "  int R = int(min(rpx, 20.0)); float sig = max(0.5 * rpx, 0.5);\n"
+    "  float sum = 0.0, wsum = 0.0;\n"
+    "  for (int i = -R; i <= R; i++) {\n"
+    "    ivec2 p = clamp(c + dir * i, ivec2(0), size - 1);\n"
+    "    float d = texelFetch(src, p, 0).r;\n"
+    "    if (d == 0.0) continue;\n"
+    "    float dz = (d - d0) / sigma_z;\n"
+    "    float w = exp(-float(i * i) / (2.0 * sig * sig) - dz * dz);\n"
+    "    sum += d * w; wsum += w;\n"
+    "  }\n"
+    "  frag = vec4(sum / wsum, 0.0, 0.0, 1.0);\n"
+    "}\n";
+
+static const char *comp_fs =
+    "#version 330 core\n"
+    "uniform sampler2D depth, thick, scene, front; uniform mat4 proj; uniform int ortho;\n"
+    "uniform float radius; uniform int tinted; uniform float refract_px; out vec4 frag;\n"
+    "vec3 viewpos(ivec2 p, float z, vec2 size){\n"
+    "  vec2 ndc = (vec2(p) + 0.5) / size * 2.0 - 1.0; float w = ortho != 0 ? 1.0 : -z;\n"
+    "  return vec3((ndc.x * w - proj[2][0] * z - proj[3][0]) / proj[0][0],\n"
+    "              (ndc.y * w - proj[2][1] * z - proj[3][1]) / proj[1][1], z);\n"
+    "}\n"
+    "void main(){\n"
+    "  ivec2 size = textureSize(depth, 0); vec2 fs = vec2(size); ivec2 c = ivec2(gl_FragCoord.xy);\n"
+    "  float z = texelFetch(depth, c, 0).r;\n"
+    "  if (z == 0.0) discard;\n"
+    "  vec3 P = viewpos(c, z, fs);\n"
+    "  ivec2 ex = ivec2(1, 0), ey = ivec2(0, 1);\n"
+    "  float zr = texelFetch(depth, clamp(c + ex, ivec2(0), size - 1), 0).r;\n"
+    "  float zl = texelFetch(depth, clamp(c - ex, ivec2(0), size - 1), 0).r;\n"
+    "  float zu = texelFetch(depth, clamp(c + ey, ivec2(0), size - 1), 0).r;\n"
+    "  float zd = texelFetch(depth, clamp(c - ey, ivec2(0), size - 1), 0).r;\n"
+    "  vec3 dx1 = zr != 0.0 ? viewpos(c + ex, zr, fs) - P : vec3(0.0);\n"
+    "  vec3 dx2 = zl != 0.0 ? P - viewpos(c - ex, zl, fs) : vec3(0.0);\n"
+    "  vec3 dy1 = zu != 0.0 ? viewpos(c + ey, zu, fs) - P : vec3(0.0);\n"
+    "  vec3 dy2 = zd != 0.0 ? P - viewpos(c - ey, zd, fs) : vec3(0.0);\n"
+    "  vec3 ddx = (zr == 0.0 || (zl != 0.0 && abs(dx2.z) < abs(dx1.z))) ? dx2 : dx1;\n"
+    "  vec3 ddy = (zu == 0.0 || (zd != 0.0 && abs(dy2.z) < abs(dy1.z))) ? dy2 : dy1;\n"
+    "  vec3 n = (dot(ddx, ddx) > 0.0 && dot(ddy, ddy) > 0.0) ? normalize(cross(ddx, ddy))\n"
+    "                                                       : vec3(0.0, 0.0, 1.0);\n"
+    "  vec3 V = ortho != 0 ? vec3(0.0, 0.0, 1.0) : normalize(-P);\n"
+    "  if (dot(n, V) < 0.0) n = -n;\n"
+    "  float zb = texture(thick, (vec2(c) + 0.5) / fs).r;\n"
+    "  float T = zb < 0.0 ? max(z - zb, 2.0 * radius) : 2.0 * radius;\n"
+    "  vec3 water = vec3(0.10, 0.38, 0.74);\n"
+    "  vec3 ft = texelFetch(front, c, 0).gba;\n"
+    "  vec3 tint = tinted != 0 ? 0.4 * water + 0.6 * ft : water;\n"
+    "  float cosv = max(dot(n, V), 0.0);\n"
+    "  float F = 0.02 + 0.98 * pow(1.0 - cosv, 5.0);\n" /* Schlick, n = 1.33 */
+    "  vec3 Rv = reflect(-V, n);\n"
+    "  vec3 sky = mix(vec3(0.86, 0.90, 0.95), vec3(0.45, 0.64, 0.88), clamp(0.5 + 0.5 * Rv.y, 0.0, 1.0));\n"
+    "  float depth_d = T / (2.0 * radius);\n" /* thickness in particle diameters */
+    "  vec2 off = n.xy * refract_px * min(depth_d / 6.0, 1.0);\n"
+    "  vec3 bg = texelFetch(scene, clamp(ivec2(gl_FragCoord.xy + off), ivec2(0), size - 1), 0).rgb;\n"
+    "  vec3 trans = exp(-vec3(0.40, 0.12, 0.05) * depth_d);\n" /* Beer-Lambert */
+    "  vec3 refr = bg * trans + tint * (1.0 - trans);\n"
+    "  vec3 L = normalize(vec3(-0.4, 0.7, 0.6)); vec3 H = normalize(L + V);\n"
+    "  float spec = pow(max(dot(n, H), 0.0), 90.0) * 0.7;\n"
+    "  frag = vec4(mix(refr, sky, F) + vec3(spec), 1.0);\n"
+    "}\n";
+
 static GLuint compile(GLenum type, const char *src, char *err, size_t cap)
 {
     GLuint s = glCreateShader(type);
@@ -481,6 +630,18 @@ void render_destroy(struct render *r)
         if (r->prog_sphere) glDeleteProgram(r->prog_sphere);
         if (r->prog_tri) glDeleteProgram(r->prog_tri);
         if (r->prog_line) glDeleteProgram(r->prog_line);
+        GLuint progs[4] = {r->prog_fdepth, r->prog_fthick, r->prog_blur, r->prog_comp};
+        for (int i = 0; i < 4; i++)
+            if (progs[i])
+                glDeleteProgram(progs[i]);
+        GLuint fbos[4] = {r->fbo_fd, r->fbo_th, r->fbo_b1, r->fbo_b2};
+        GLuint texs[5] = {r->tex_fd, r->tex_th, r->tex_b1, r->tex_b2, r->tex_scene};
+        if (r->fluid_ready > 0) {
+            glDeleteFramebuffers(4, fbos);
+            glDeleteTextures(5, texs);
+            glDeleteRenderbuffers(1, &r->depth_fd);
+            glDeleteRenderbuffers(1, &r->depth_th);
+        }
         if (r->fbo) glDeleteFramebuffers(1, &r->fbo);
         if (r->color_rb) glDeleteRenderbuffers(1, &r->color_rb);
         if (r->depth_rb) glDeleteRenderbuffers(1, &r->depth_rb);
@@ -490,6 +651,7 @@ void render_destroy(struct render *r)
         OSMesaDestroyContext(r->ctx);
     }
     free(r->spheres.v);
+    free(r->fluid.v);
     free(r->tri_opaque.v);
     free(r->tri_clear.v);
     free(r->lines.v);
@@ -521,9 +683,25 @@ static float *fbuf_grow(struct fbuf *b, size_t more)
 void render_begin(struct render *r, const double background[3])
 {
     memcpy(r->bg, background, sizeof r->bg);
-    r->spheres.n = r->tri_opaque.n = r->tri_clear.n = r->lines.n = 0;
+    r->spheres.n = r->tri_opaque.n = r->tri_clear.n = r->lines.n = r->fluid.n = 0;
     r->next_group = 0;
     r->has_image = 0;
+}
+
+int render_draw_fluid(struct render *r, const float *xyz, double radius, const float *colors,
+                      size_t n)
+{
+    float *p = fbuf_grow(&r->fluid, 7 * n);
+    if (!p)
+        return -1;
+    for (size_t i = 0; i < n; i++, p += 7) {
+        memcpy(p, xyz + 3 * i, 3 * sizeof *p);
+        p[3] = (float)radius;
+        for (int c = 0; c < 3; c++)
+            p[4 + c] = colors ? colors[3 * i + c] : 1.0f;
+    }
+    r->fluid_tinted = colors != NULL;
+    return 0;
 }
 
 int render_draw_image(struct render *r, const uint8_t *bgra)
@@ -762,6 +940,205 @@ static void draw_tris(struct render *r, const struct fbuf *b)
     glDisableVertexAttribArray(1);
 }
 
+/* Sphere impostors, one instance per sphere (x y z r, colour). */
+static void draw_impostors(struct render *r, GLuint prog, const struct fbuf *b)
+{
+    set_common_uniforms(r, prog);
+    glBindBuffer(GL_ARRAY_BUFFER, r->vbo_quad);
+    glEnableVertexAttribArray(0);
+    glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 8, (void *)0);
+    glVertexAttribDivisor(0, 0);
+    glBindBuffer(GL_ARRAY_BUFFER, r->vbo_inst);
+    glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(b->n * sizeof(float)), b->v, GL_STREAM_DRAW);
+    glEnableVertexAttribArray(1);
+    glEnableVertexAttribArray(2);
+    glVertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, 28, (void *)0);
+    glVertexAttribPointer(2, 3, GL_FLOAT, GL_FALSE, 28, (void *)16);
+    glVertexAttribDivisor(1, 1);
+    glVertexAttribDivisor(2, 1);
+    glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, (GLsizei)(b->n / 7));
+    glVertexAttribDivisor(1, 0);
+    glVertexAttribDivisor(2, 0);
+    glDisableVertexAttribArray(1);
+    glDisableVertexAttribArray(2);
+}
+
+/* The fluid's spheres as point sprites (one vertex each), on a frame of
+ * w x h pixels. */
+static void draw_fluid_points(struct render *r, GLuint prog, int w, int h)
+{
+    set_common_uniforms(r, prog);
+    glUniform1i(glGetUniformLocation(prog, "back"), prog == r->prog_fthick);
+    const double *v = r->cam.view;
+    double sy = v[2] > v[0] && v[3] > v[1] ? v[3] - v[1] : 1;
+    float px_per_m = r->cam.ortho ? (float)(0.5 * h * r->proj[5])
+                                  : (float)(0.5 * h / tan(0.5 * r->cam.fov_deg * M_PI / 180) * sy);
+    glUniform1f(glGetUniformLocation(prog, "px_per_m"), px_per_m);
+    glUniform2f(glGetUniformLocation(prog, "size"), (float)w, (float)h);
+    glEnable(GL_PROGRAM_POINT_SIZE);
+    glBindBuffer(GL_ARRAY_BUFFER, r->vbo_inst);
+    glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(r->fluid.n * sizeof(float)), r->fluid.v,
+                 GL_STREAM_DRAW);
+    glDisableVertexAttribArray(0);
+    glEnableVertexAttribArray(1);
+    glEnableVertexAttribArray(2);
+    glVertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, 28, (void *)0);
+    glVertexAttribPointer(2, 3, GL_FLOAT, GL_FALSE, 28, (void *)16);
+    glVertexAttribDivisor(1, 0);
+    glVertexAttribDivisor(2, 0);
+    glDrawArrays(GL_POINTS, 0, (GLsizei)(r->fluid.n / 7));
+    glDisableVertexAttribArray(1);
+    glDisableVertexAttribArray(2);
+    glDisable(GL_PROGRAM_POINT_SIZE);
+}
+
+static GLuint make_target(GLenum internal, GLenum format, GLenum type, int w, int h, GLuint *fbo)
+{
+    GLuint tex;
+    glGenTextures(1, &tex);
+    glBindTexture(GL_TEXTURE_2D, tex);
+    glTexImage2D(GL_TEXTURE_2D, 0, (GLint)internal, w, h, 0, format, type, NULL);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    if (fbo) {
+        glGenFramebuffers(1, fbo);
+        glBindFramebuffer(GL_FRAMEBUFFER, *fbo);
+        glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, tex, 0);
+    }
+    return tex;
+}
+
+/* The programs and buffers of the screen-space fluid, made on first use. */
+static int fluid_setup(struct render *r)
+{
+    if (r->fluid_ready)
+        return r->fluid_ready > 0 ? 0 : -1;
+    char err[512];
+    r->prog_fdepth = link_program(fluid_vs, fdepth_fs, err, sizeof err);
+    r->prog_fthick = r->prog_fdepth ? link_program(fluid_vs, fthick_fs, err, sizeof err) : 0;
+    r->prog_blur = r->prog_fthick ? link_program(screen_vs, blur_fs, err, sizeof err) : 0;
+    r->prog_comp = r->prog_blur ? link_program(screen_vs, comp_fs, err, sizeof err) : 0;
+    if (!r->prog_comp) {
+        fprintf(stderr, "fluid: %s\n", err);
+        r->fluid_ready = -1;
+        return -1;
+    }
+    int w = r->w, h = r->h;
+    r->tex_fd = make_target(GL_RGBA32F, GL_RGBA, GL_FLOAT, w, h, &r->fbo_fd);
+    glGenRenderbuffers(1, &r->depth_fd);
+    glBindRenderbuffer(GL_RENDERBUFFER, r->depth_fd);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, w, h);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, r->depth_fd);
+    int ok = glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
+    /* the back surface is smooth: half the resolution, with its own depth */
+    r->tex_th = make_target(GL_R32F, GL_RED, GL_FLOAT, (w + 1) / 2, (h + 1) / 2, &r->fbo_th);
+    glGenRenderbuffers(1, &r->depth_th);
+    glBindRenderbuffer(GL_RENDERBUFFER, r->depth_th);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, (w + 1) / 2, (h + 1) / 2);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, r->depth_th);
+    ok &= glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
+    r->tex_b1 = make_target(GL_R32F, GL_RED, GL_FLOAT, w, h, &r->fbo_b1);
+    ok &= glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
+    r->tex_b2 = make_target(GL_R32F, GL_RED, GL_FLOAT, w, h, &r->fbo_b2);
+    ok &= glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
+    r->tex_scene = make_target(GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE, w, h, NULL);
+    if (!ok) {
+        fprintf(stderr, "fluid: the screen-space fluid's framebuffers are incomplete\n");
+        r->fluid_ready = -1;
+        return -1;
+    }
+    r->fluid_ready = 1;
+    return 0;
+}
+
+static void screen_quad(struct render *r)
+{
+    glBindBuffer(GL_ARRAY_BUFFER, r->vbo_quad);
+    glEnableVertexAttribArray(0);
+    glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 8, (void *)0);
+    glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+}
+
+/* After the scene is resolved into the default framebuffer: the fluid's
+ * passes, composited over it. */
+static int fluid_passes(struct render *r)
+{
+    if (fluid_setup(r))
+        return -1;
+    int w = r->w, h = r->h;
+
+    /* the scene's colour (refraction) and depth (occlusion by solids) */
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+    glBindTexture(GL_TEXTURE_2D, r->tex_scene);
+    glCopyTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, 0, 0, w, h);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, r->fbo);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, r->fbo_fd);
+    glBlitFramebuffer(0, 0, w, h, 0, 0, w, h, GL_DEPTH_BUFFER_BIT, GL_NEAREST);
+    /* 1. depth of the nearest sphere surface (view z; 0 = no fluid) */
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_fd);
+    glViewport(0, 0, w, h);
+    glClearColor(0, 0, 0, 0);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glDepthMask(GL_TRUE);
+    glDisable(GL_BLEND);
+    draw_fluid_points(r, r->prog_fdepth, w, h);
+    /* 2. the back surface: the farthest sphere, for the thickness */
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_th);
+    glViewport(0, 0, (w + 1) / 2, (h + 1) / 2);
+    glClearDepth(0.0);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    glClearDepth(1.0);
+    glDepthFunc(GL_GREATER);
+    draw_fluid_points(r, r->prog_fthick, (w + 1) / 2, (h + 1) / 2);
+    glDepthFunc(GL_LESS);
+    glViewport(0, 0, w, h);
+    glDisable(GL_DEPTH_TEST); /* the screen passes: no depth (the default buffer's is stale) */
+    /* 3. the depth smoothed: horizontal into b1, vertical into b2 */
+    double radius = r->fluid.n ? r->fluid.v[3] : 0.01;
+    float px_per_m = 0.5f * (float)h * r->proj[5];
+    glUseProgram(r->prog_blur);
+    glUniform1f(glGetUniformLocation(r->prog_blur, "px_per_m"), px_per_m);
+    glUniform1f(glGetUniformLocation(r->prog_blur, "world_r"), (float)(2.0 * radius));
+    glUniform1f(glGetUniformLocation(r->prog_blur, "sigma_z"), (float)(3.0 * radius));
+    glUniform1i(glGetUniformLocation(r->prog_blur, "ortho"), r->cam.ortho);
+    glUniform1i(glGetUniformLocation(r->prog_blur, "src"), 0);
+    glActiveTexture(GL_TEXTURE0);
+    for (int pass = 0; pass < 2; pass++) {
+        glBindFramebuffer(GL_FRAMEBUFFER, pass ? r->fbo_b2 : r->fbo_b1);
+        glBindTexture(GL_TEXTURE_2D, pass ? r->tex_b1 : r->tex_fd);
+        glUniform2i(glGetUniformLocation(r->prog_blur, "dir"), pass ? 0 : 1, pass ? 1 : 0);
+        screen_quad(r);
+    }
+    /* 4. shading, over the scene */
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glUseProgram(r->prog_comp);
+    glUniformMatrix4fv(glGetUniformLocation(r->prog_comp, "proj"), 1, GL_FALSE, r->proj);
+    glUniform1i(glGetUniformLocation(r->prog_comp, "ortho"), r->cam.ortho);
+    glUniform1f(glGetUniformLocation(r->prog_comp, "radius"), (float)radius);
+    glUniform1i(glGetUniformLocation(r->prog_comp, "tinted"), r->fluid_tinted);
+    glUniform1f(glGetUniformLocation(r->prog_comp, "refract_px"), 0.012f * (float)h);
+    glUniform1i(glGetUniformLocation(r->prog_comp, "depth"), 0);
+    glUniform1i(glGetUniformLocation(r->prog_comp, "thick"), 1);
+    glUniform1i(glGetUniformLocation(r->prog_comp, "scene"), 2);
+    glUniform1i(glGetUniformLocation(r->prog_comp, "front"), 3);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D, r->tex_b2);
+    glActiveTexture(GL_TEXTURE1);
+    glBindTexture(GL_TEXTURE_2D, r->tex_th);
+    glActiveTexture(GL_TEXTURE2);
+    glBindTexture(GL_TEXTURE_2D, r->tex_scene);
+    glActiveTexture(GL_TEXTURE3);
+    glBindTexture(GL_TEXTURE_2D, r->tex_fd);
+    screen_quad(r);
+    glActiveTexture(GL_TEXTURE0);
+    glEnable(GL_DEPTH_TEST);
+    return 0;
+}
+
 int render_finish(struct render *r)
 {
     double t0 = util_now();
@@ -795,27 +1172,8 @@ int render_finish(struct render *r)
         glDrawArrays(GL_LINES, 0, (GLsizei)(r->lines.n / 7));
         glDisable(GL_BLEND);
     }
-    if (r->spheres.n) {
-        set_common_uniforms(r, r->prog_sphere);
-        glBindBuffer(GL_ARRAY_BUFFER, r->vbo_quad);
-        glEnableVertexAttribArray(0);
-        glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 8, (void *)0);
-        glVertexAttribDivisor(0, 0);
-        glBindBuffer(GL_ARRAY_BUFFER, r->vbo_inst);
-        glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(r->spheres.n * sizeof(float)), r->spheres.v,
-                     GL_STREAM_DRAW);
-        glEnableVertexAttribArray(1);
-        glEnableVertexAttribArray(2);
-        glVertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, 28, (void *)0);
-        glVertexAttribPointer(2, 3, GL_FLOAT, GL_FALSE, 28, (void *)16);
-        glVertexAttribDivisor(1, 1);
-        glVertexAttribDivisor(2, 1);
-        glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, (GLsizei)(r->spheres.n / 7));
-        glVertexAttribDivisor(1, 0);
-        glVertexAttribDivisor(2, 0);
-        glDisableVertexAttribArray(1);
-        glDisableVertexAttribArray(2);
-    }
+    if (r->spheres.n)
+        draw_impostors(r, r->prog_sphere, &r->spheres);
     if (r->tri_clear.n) {
         glEnable(GL_BLEND);
         glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
@@ -830,6 +1188,8 @@ int render_finish(struct render *r)
     glBindFramebuffer(GL_READ_FRAMEBUFFER, r->fbo);
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
     glBlitFramebuffer(0, 0, r->w, r->h, 0, 0, r->w, r->h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    if (r->fluid.n && fluid_passes(r))
+        return -1;
     glFinish();
     if (r->has_image)
         composite_image(r);

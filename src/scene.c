@@ -571,8 +571,8 @@ static const struct key_def keys[] = {
     {"render", "video_seconds", T_NUM, RE(video_seconds), "20", 0, 3600, F_LO_OPEN, K_TOWER, NULL,
      "s", "length of the tower film (time lapse)"},
     {"render", "style", T_ENUM, RE(style), "auto", 0, 0, 0, K_SPH, style_names, "",
-     "water as a surface (2D: a filled liquid region), spheres, or auto (surface in 2D, "
-     "spheres in 3D)"},
+     "water as a surface (3D: screen-space fluid; 2D: a filled liquid region), spheres, or "
+     "auto (surface)"},
     {"render", "color_by", T_ENUM, RE(color_by), "speed", 0, 0, 0, K_SPH, color_names, "",
      "particle colour: speed | pressure | density | none"},
     {"render", "color_min", T_NUM, RE(color_min), "auto", -1e12, 1e12, F_AUTO, K_SPH, NULL, "",
@@ -1052,12 +1052,6 @@ static int validate(struct raw *r, struct scene *sc, struct scene_error *err)
                      "most %g: shorten scene.duration or lower scene.fps",
                 key_where(r, "scene", 0, "duration", at, sizeof at), frames,
                 (double)SCENE_MAX_FRAMES);
-        return -1;
-    }
-    if (sc->render.style == STYLE_SURFACE && dim == 3) {
-        set_err(err, "%s: render.style: surface is drawn for 2D scenes so far; expected spheres "
-                     "or auto in 3D",
-                key_where(r, "render", 0, "style", at, sizeof at));
         return -1;
     }
     struct scene_fluid *fl = &sc->fluid;

@@ -455,7 +455,7 @@ int sph_film_style(const struct scene *sc)
 {
     int st = sc->render.style;
     if (st == STYLE_AUTO)
-        st = sc->scene.dim == 2 ? STYLE_SURFACE : STYLE_SPHERES;
+        st = STYLE_SURFACE;
     return st;
 }
 
@@ -541,6 +541,24 @@ int sph_film_draw(struct sph_film *f, struct render *r, struct frame_hud *hud,
     }
     if (sph_film_style(sc) == STYLE_SURFACE && dim == 2) {
         if (draw_surface_2d(f, r, s))
+            return -1;
+    } else if (sph_film_style(sc) == STYLE_SURFACE) {
+        /* only the particles that can be seen: those short of a full set of
+         * fluid neighbours (the free surface, the walls seen through the
+         * glass, spray); the inside of the body is hidden behind them, and
+         * on llvmpipe each point costs as much as its pixels */
+        const double full = 1.05 * s->lattice_neighbours;
+        int m = 0;
+        for (int i = 0; i < P->n; i++)
+            if (P->nnb[i] < full || s->t == 0) {
+                memmove(f->pos + 3 * m, f->pos + 3 * i, 3 * sizeof *f->pos);
+                memmove(f->col + 3 * m, f->col + 3 * i, 3 * sizeof *f->col);
+                m++;
+            }
+        /* spheres of 1.5 radii close the gaps of a disordered surface layer
+         * (0.25 spacings of bloat, which the smoothing rounds off) */
+        if (render_draw_fluid(r, f->pos, 1.5 * s->prm.radius, by == COLOR_NONE ? NULL : f->col,
+                              (size_t)m))
             return -1;
     } else if (render_draw_spheres(r, f->pos, NULL, s->prm.radius, f->col, NULL, (size_t)P->n)) {
         return -1;

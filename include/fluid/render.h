@@ -61,6 +61,12 @@ int render_draw_spheres(struct render *r, const float *xyz, const float *radii, 
                         const float *colors, const double rgb[3], size_t n);
 /* n segments: 6n floats (two endpoints each). */
 int render_draw_lines(struct render *r, const float *xyz, size_t n, const double rgba[4]);
+/* Particles of radius `radius` drawn as one body of water: the screen-space
+ * fluid passes (depth, thickness, smoothing, shading) run at render_finish
+ * after the scene and composite over it.  colors (n RGB, may be NULL)
+ * tint the water.  0 ok. */
+int render_draw_fluid(struct render *r, const float *xyz, double radius, const float *colors,
+                      size_t n);
 /* An image composited over the frame after every 3D draw (before the HUD):
  * BGRA with straight alpha, rows top-down, the frame's size; for this frame
  * only (render_begin forgets it).  0 ok. */

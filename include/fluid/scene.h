@@ -22,8 +22,7 @@
 enum scene_kind { SCENE_TOWER = 0, SCENE_SPH = 1 };
 enum scene_wall { WALL_PX, WALL_NX, WALL_PZ, WALL_NZ };
 enum scene_color_by { COLOR_SPEED, COLOR_PRESSURE, COLOR_DENSITY, COLOR_NONE };
-/* How SPH water is drawn: auto = surface in 2D, spheres in 3D (the 3D
- * screen-space surface is not built yet). */
+/* How SPH water is drawn: auto = surface. */
 enum scene_style { STYLE_AUTO, STYLE_SURFACE, STYLE_SPHERES };
 enum scene_projection { PROJ_AUTO, PROJ_PERSPECTIVE, PROJ_ORTHOGRAPHIC };
 
