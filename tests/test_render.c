@@ -483,6 +483,102 @@ static void test_surface_2d(void **state)
     remove(scene);
 }
 
+/* The 3D surface: a still slab drawn with `surface` is smooth on top (the
+ * pixel-to-pixel variation of its shaded top at most a quarter of the same
+ * slab drawn as spheres), does not bloat beyond 1.5 radii of its outline,
+ * and a lone particle still shows. */
+static double top_roughness(const uint8_t *px, int stride, const double box[4])
+{
+    double sum = 0;
+    int n = 0;
+    for (int y = (int)box[1]; y < (int)box[3]; y++)
+        for (int x = (int)box[0]; x + 1 < (int)box[2]; x++) {
+            const uint8_t *a = px + (size_t)y * (size_t)stride + 4 * (size_t)x;
+            for (int c = 0; c < 3; c++)
+                sum += abs(a[c] - a[c + 4]);
+            n++;
+        }
+    return n ? sum / n : 0;
+}
+
+static void test_surface_3d(void **state)
+{
+    (void)state;
+    char scene[128];
+    write_temp(scene, sizeof scene, ".scene",
+               "[scene]\nname = slab3\nkind = sph\ndim = 3\nduration = 0.1\ngravity = 0 0 0\n"
+               "[fluid]\nparticle_spacing = 0.02\n"
+               "[block]\nmin = 0 0 0\nmax = 0.4 0.1 0.4\n"
+               "[block]\nmin = 0.6 0.3 0.2\nmax = 0.62 0.32 0.22\n" /* one particle */
+               "[domain]\nmin = -0.2 -0.2 -0.2\nmax = 0.8 0.5 0.6\n"
+               "[camera]\nposition = 0.2 0.9 1.1\nlook_at = 0.3 0.05 0.2\n"
+               "[render]\nwidth = 640\nheight = 360\nmsaa = 1\nhud = false\ncolor_by = none\n");
+    struct scene *sc = calloc(1, sizeof *sc);
+    struct scene_error e;
+    assert_int_equal(scene_load(sc, scene, NULL, 0, &e), 0);
+    assert_int_equal(sph_film_style(sc), STYLE_SURFACE);
+    char err[256];
+    struct sph *s = sph_create_from_scene(sc, err, sizeof err);
+    assert_non_null(s);
+    assert_int_equal(sph_update_density(s), 0);
+    s->t = 1e-3; /* past t = 0, where every particle is drawn */
+    struct sph_film *f = sph_film_create(sc, s);
+    struct render *r = render_create(640, 360, 1, err, sizeof err);
+    struct frame_hud *hud = calloc(1, sizeof *hud);
+    uint8_t *img[2];
+    int w, h, stride;
+    for (int style = 0; style < 2; style++) {
+        sc->render.style = style ? STYLE_SPHERES : STYLE_SURFACE;
+        overlay_clear(hud);
+        assert_int_equal(sph_film_draw(f, r, hud, s, NULL), 0);
+        assert_int_equal(render_finish(r), 0);
+        uint8_t *px = render_pixels(r, &w, &h, &stride);
+        img[style] = malloc((size_t)stride * (size_t)h);
+        memcpy(img[style], px, (size_t)stride * (size_t)h);
+    }
+    /* the top face's middle: around the projection of its centre */
+    double c[3] = {0.2, 0.1, 0.2}, cx, cy;
+    render_project(r, c, &cx, &cy);
+    double top[4] = {cx - 40, cy - 15, cx + 40, cy + 15};
+    double rs = top_roughness(img[0], stride, top), rp = top_roughness(img[1], stride, top);
+    /* the outline: the slab's corners pushed out by 1.5 particle radii */
+    double rad = 1.5 * s->prm.radius, x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
+    for (int k = 0; k < 8; k++) {
+        double p[3] = {k & 1 ? 0.4 + rad : -rad, k & 2 ? 0.1 + rad : -rad, k & 4 ? 0.4 + rad : -rad};
+        double px, py;
+        render_project(r, p, &px, &py);
+        x0 = fmin(x0, px), y0 = fmin(y0, py), x1 = fmax(x1, px), y1 = fmax(y1, py);
+    }
+    double d3[3] = {0.61, 0.31, 0.21}, dx, dy;
+    render_project(r, d3, &dx, &dy);
+    int bloat = 0;
+    const uint8_t bk[3] = {247, 242, 237}; /* the background, BGR */
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            const uint8_t *q = img[0] + (size_t)y * (size_t)stride + 4 * (size_t)x;
+            int water = abs(q[0] - bk[0]) + abs(q[1] - bk[1]) + abs(q[2] - bk[2]) > 30;
+            int in = x + 0.5 >= x0 && x + 0.5 <= x1 && y + 0.5 >= y0 && y + 0.5 <= y1;
+            int drop = hypot(x + 0.5 - dx, y + 0.5 - dy) < 20;
+            bloat += water && !in && !drop;
+        }
+    const uint8_t *q = img[0] + (size_t)dy * (size_t)stride + 4 * (size_t)dx;
+    int lone = abs(q[0] - bk[0]) + abs(q[1] - bk[1]) + abs(q[2] - bk[2]) > 30;
+    print_message("surface 3D: top roughness %.2f (spheres %.2f), %d px beyond 1.5 radii, "
+                  "lone particle %s\n",
+                  rs, rp, bloat, lone ? "shown" : "lost");
+    assert_true(rp > 0);
+    assert_true(rs <= 0.25 * rp);
+    assert_int_equal(bloat, 0);
+    assert_true(lone);
+    free(img[0]), free(img[1]);
+    free(hud);
+    render_destroy(r);
+    sph_film_destroy(f);
+    sph_destroy(s);
+    free(sc);
+    remove(scene);
+}
+
 static void test_layout_every_scene(void **state)
 {
     (void)state;
@@ -520,6 +616,7 @@ int main(void)
         cmocka_unit_test(test_colormap),
         cmocka_unit_test(test_layout_every_scene),
         cmocka_unit_test(test_surface_2d),
+        cmocka_unit_test(test_surface_3d),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
