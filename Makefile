@@ -35,7 +35,12 @@ DOCDIR      ?= $(DATAROOTDIR)/doc/fluid
 INSTALL     ?= install
 
 CC     ?= cc
-PKGS   := gsl libpng osmesa inih libcjson cairo zlib
+PKGS   := gsl libpng inih libcjson cairo zlib
+# The GL back-ends: OSMesa and/or EGL (Mesa 25.1 dropped OSMesa), whichever
+# pkg-config finds; FLUID_GL=egl|osmesa picks one at run time.
+GL_PKGS = $(shell for p in osmesa egl; do pkg-config --exists $$p 2>/dev/null && printf '%s ' $$p; done)
+GL_DEFS = $(if $(filter osmesa,$(GL_PKGS)),-DFLUID_HAVE_OSMESA=1,-DFLUID_HAVE_OSMESA=0) \
+          $(if $(filter egl,$(GL_PKGS)),-DFLUID_HAVE_EGL=1,-DFLUID_HAVE_EGL=0)
 WARN   := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes \
           -Wwrite-strings -Wundef -Wpointer-arith -Wcast-qual -Wvla
 OPT    ?= -O3 -fno-math-errno
@@ -50,8 +55,8 @@ LDLIBS_ALL += -fsanitize=$(SANITIZE)
 endif
 
 # pkg-config is asked only after `deps` has run (it may be what installs it).
-PKG_CFLAGS = $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
-PKG_LIBS   = $(shell pkg-config --libs $(PKGS) 2>/dev/null)
+PKG_CFLAGS = $(shell pkg-config --cflags $(PKGS) $(GL_PKGS) 2>/dev/null) $(GL_DEFS)
+PKG_LIBS   = $(shell pkg-config --libs $(PKGS) $(GL_PKGS) 2>/dev/null)
 TEST_LIBS  = $(shell pkg-config --libs cmocka 2>/dev/null)
 
 LIB_SRC  := $(filter-out src/main.c,$(wildcard src/*.c))

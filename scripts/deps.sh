@@ -10,7 +10,7 @@ set -u
 
 # pkg-config module -> Debian package
 LIBS="gsl:libgsl-dev libpng:libpng-dev osmesa:libosmesa6-dev cmocka:libcmocka-dev \
-inih:libinih-dev libcjson:libcjson-dev cairo:libcairo2-dev zlib:zlib1g-dev"
+inih:libinih-dev libcjson:libcjson-dev cairo:libcairo2-dev zlib:zlib1g-dev egl:libegl-dev"
 # program -> Debian package
 TOOLS="pkg-config:pkg-config ffmpeg:ffmpeg ffprobe:ffmpeg man:man-db"
 # plain files -> Debian package (fonts for the HUD and the plots)

@@ -1,5 +1,6 @@
 /*
- * render.c - the OSMesa back-end of render.h.  OSMesa and GL appear in this
+ * render.c - the OpenGL back-end of render.h (OSMesa or EGL surfaceless, see
+ * context_create).  OSMesa, EGL and GL appear in this
  * file only.
  *
  * Pipeline per frame: bind a multisampled FBO -> clear -> opaque triangles,
@@ -10,7 +11,13 @@
 #define GL_GLEXT_PROTOTYPES 1
 #include "fluid/render.h"
 
+#if FLUID_HAVE_OSMESA
 #include <GL/osmesa.h>
+#endif
+#if FLUID_HAVE_EGL
+#include <EGL/egl.h>
+#include <EGL/eglext.h>
+#endif
 #include <GL/gl.h>
 #include <GL/glext.h>
 #include <math.h>
@@ -19,6 +26,80 @@
 #include <string.h>
 
 #include "fluid/util.h"
+#include "gl_table.h"
+
+#if !FLUID_HAVE_OSMESA && !FLUID_HAVE_EGL
+#error "fluid needs OSMesa or EGL (see scripts/deps.sh)"
+#endif
+
+/* Every GL call goes through the table of the back-end's entry points. */
+static struct gl_table gl_;
+#define glActiveTexture gl_.ActiveTexture
+#define glAttachShader gl_.AttachShader
+#define glBindBuffer gl_.BindBuffer
+#define glBindFramebuffer gl_.BindFramebuffer
+#define glBindRenderbuffer gl_.BindRenderbuffer
+#define glBindTexture gl_.BindTexture
+#define glBindVertexArray gl_.BindVertexArray
+#define glBlendFunc gl_.BlendFunc
+#define glBlitFramebuffer gl_.BlitFramebuffer
+#define glBufferData gl_.BufferData
+#define glCheckFramebufferStatus gl_.CheckFramebufferStatus
+#define glClear gl_.Clear
+#define glClearColor gl_.ClearColor
+#define glClearDepth gl_.ClearDepth
+#define glCompileShader gl_.CompileShader
+#define glCopyTexSubImage2D gl_.CopyTexSubImage2D
+#define glCreateProgram gl_.CreateProgram
+#define glCreateShader gl_.CreateShader
+#define glDeleteBuffers gl_.DeleteBuffers
+#define glDeleteFramebuffers gl_.DeleteFramebuffers
+#define glDeleteProgram gl_.DeleteProgram
+#define glDeleteRenderbuffers gl_.DeleteRenderbuffers
+#define glDeleteShader gl_.DeleteShader
+#define glDeleteTextures gl_.DeleteTextures
+#define glDeleteVertexArrays gl_.DeleteVertexArrays
+#define glDepthFunc gl_.DepthFunc
+#define glDepthMask gl_.DepthMask
+#define glDisable gl_.Disable
+#define glDisableVertexAttribArray gl_.DisableVertexAttribArray
+#define glDrawArrays gl_.DrawArrays
+#define glDrawArraysInstanced gl_.DrawArraysInstanced
+#define glEnable gl_.Enable
+#define glEnableVertexAttribArray gl_.EnableVertexAttribArray
+#define glFinish gl_.Finish
+#define glFramebufferRenderbuffer gl_.FramebufferRenderbuffer
+#define glFramebufferTexture2D gl_.FramebufferTexture2D
+#define glGenBuffers gl_.GenBuffers
+#define glGenFramebuffers gl_.GenFramebuffers
+#define glGenRenderbuffers gl_.GenRenderbuffers
+#define glGenTextures gl_.GenTextures
+#define glGenVertexArrays gl_.GenVertexArrays
+#define glGetError gl_.GetError
+#define glGetIntegerv gl_.GetIntegerv
+#define glGetProgramInfoLog gl_.GetProgramInfoLog
+#define glGetProgramiv gl_.GetProgramiv
+#define glGetShaderInfoLog gl_.GetShaderInfoLog
+#define glGetShaderiv gl_.GetShaderiv
+#define glGetString gl_.GetString
+#define glGetUniformLocation gl_.GetUniformLocation
+#define glLinkProgram gl_.LinkProgram
+#define glPixelStorei gl_.PixelStorei
+#define glReadPixels gl_.ReadPixels
+#define glRenderbufferStorage gl_.RenderbufferStorage
+#define glRenderbufferStorageMultisample gl_.RenderbufferStorageMultisample
+#define glShaderSource gl_.ShaderSource
+#define glTexImage2D gl_.TexImage2D
+#define glTexParameteri gl_.TexParameteri
+#define glUniform1f gl_.Uniform1f
+#define glUniform1i gl_.Uniform1i
+#define glUniform2f gl_.Uniform2f
+#define glUniform2i gl_.Uniform2i
+#define glUniformMatrix4fv gl_.UniformMatrix4fv
+#define glUseProgram gl_.UseProgram
+#define glVertexAttribDivisor gl_.VertexAttribDivisor
+#define glVertexAttribPointer gl_.VertexAttribPointer
+#define glViewport gl_.Viewport
 
 struct fbuf {
     float *v;
@@ -26,7 +107,17 @@ struct fbuf {
 };
 
 struct render {
+    int egl; /* the back-end: 0 OSMesa (renders into `pixels`), 1 EGL surfaceless */
+#if FLUID_HAVE_OSMESA
     OSMesaContext ctx;
+#endif
+#if FLUID_HAVE_EGL
+    EGLDisplay dpy;
+    EGLContext ectx;
+#endif
+    int has_ctx;
+    GLuint fb_out, out_rb; /* where the frame is resolved: 0 (OSMesa's buffer) or ours (EGL) */
+    uint8_t *flip;         /* EGL: the read-back, rows bottom-up */
     int w, h, msaa;
     uint8_t *pixels;
     GLuint fbo, color_rb, depth_rb;
@@ -526,6 +617,117 @@ static GLuint link_program(const char *vs, const char *fs, char *err, size_t cap
     return p;
 }
 
+typedef void (*gl_proc)(void);
+
+static int gl_load(gl_proc (*get)(const char *), char *err, size_t cap)
+{
+#define GLTAB_LOAD(ret, name, args)                                                                  \
+    gl_.name = (ret(APIENTRY *) args)get("gl" #name);                                             \
+    if (!gl_.name) {                                                                              \
+        snprintf(err, cap, "render: the OpenGL function gl%s is missing", #name);                \
+        return -1;                                                                                \
+    }
+    GL_FUNCTIONS(GLTAB_LOAD)
+#undef GLTAB_LOAD
+    return 0;
+}
+
+#if FLUID_HAVE_OSMESA
+static gl_proc osmesa_proc(const char *name)
+{
+    return (gl_proc)OSMesaGetProcAddress(name);
+}
+#endif
+#if FLUID_HAVE_EGL
+static gl_proc egl_proc(const char *name)
+{
+    return (gl_proc)eglGetProcAddress(name);
+}
+#endif
+
+/* The back-end: FLUID_GL=egl|osmesa, else OSMesa when built with it, else
+ * EGL (Mesa 25.1 removed OSMesa; EGL_MESA_platform_surfaceless renders on
+ * llvmpipe without a window or a device).  Both give an OpenGL 3.3 core
+ * context; the rest of this file does not know which. */
+static int context_create(struct render *r, char *err, size_t cap)
+{
+    const char *want = getenv("FLUID_GL");
+    int egl = !FLUID_HAVE_OSMESA;
+    if (want && *want) {
+        if (!strcmp(want, "egl"))
+            egl = 1;
+        else if (!strcmp(want, "osmesa"))
+            egl = 0;
+        else {
+            snprintf(err, cap, "render: FLUID_GL=%s: expected egl or osmesa", want);
+            return -1;
+        }
+    }
+    r->egl = egl;
+    if (egl) {
+#if FLUID_HAVE_EGL
+        PFNEGLGETPLATFORMDISPLAYEXTPROC get_display =
+            (PFNEGLGETPLATFORMDISPLAYEXTPROC)eglGetProcAddress("eglGetPlatformDisplayEXT");
+        r->dpy = get_display ? get_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, NULL)
+                             : EGL_NO_DISPLAY;
+        EGLint major, minor;
+        if (r->dpy == EGL_NO_DISPLAY || !eglInitialize(r->dpy, &major, &minor)) {
+            snprintf(err, cap, "render: EGL: no surfaceless display (EGL_MESA_platform_surfaceless)");
+            return -1;
+        }
+        eglBindAPI(EGL_OPENGL_API);
+        const EGLint attribs[] = {EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION, 3,
+                                  EGL_CONTEXT_OPENGL_PROFILE_MASK,
+                                  EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
+        r->ectx = eglCreateContext(r->dpy, EGL_NO_CONFIG_KHR, EGL_NO_CONTEXT, attribs);
+        if (r->ectx == EGL_NO_CONTEXT ||
+            !eglMakeCurrent(r->dpy, EGL_NO_SURFACE, EGL_NO_SURFACE, r->ectx)) {
+            snprintf(err, cap, "render: EGL could not make an OpenGL 3.3 core context current "
+                               "(0x%x)",
+                     (unsigned)eglGetError());
+            return -1;
+        }
+        r->has_ctx = 1;
+        return gl_load(egl_proc, err, cap);
+#else
+        snprintf(err, cap, "render: FLUID_GL=egl, but this fluid was built without EGL");
+        return -1;
+#endif
+    }
+#if FLUID_HAVE_OSMESA
+    const int attribs[] = {OSMESA_FORMAT,
+                           OSMESA_BGRA,
+                           OSMESA_DEPTH_BITS,
+                           24,
+                           OSMESA_STENCIL_BITS,
+                           0,
+                           OSMESA_ACCUM_BITS,
+                           0,
+                           OSMESA_PROFILE,
+                           OSMESA_CORE_PROFILE,
+                           OSMESA_CONTEXT_MAJOR_VERSION,
+                           3,
+                           OSMESA_CONTEXT_MINOR_VERSION,
+                           3,
+                           0};
+    r->ctx = OSMesaCreateContextAttribs(attribs, NULL);
+    if (!r->ctx) {
+        snprintf(err, cap, "render: OSMesa could not create an OpenGL 3.3 core context");
+        return -1;
+    }
+    r->has_ctx = 1;
+    if (!OSMesaMakeCurrent(r->ctx, r->pixels, GL_UNSIGNED_BYTE, r->w, r->h)) {
+        snprintf(err, cap, "render: OSMesaMakeCurrent failed");
+        return -1;
+    }
+    OSMesaPixelStore(OSMESA_Y_UP, 0); /* row 0 = top: the one flip */
+    return gl_load(osmesa_proc, err, cap);
+#else
+    snprintf(err, cap, "render: FLUID_GL=osmesa, but this fluid was built without OSMesa");
+    return -1;
+#endif
+}
+
 struct render *render_create(int w, int h, int msaa, char *err, size_t cap)
 {
     if (w < 1 || h < 1 || w > 16384 || h > 16384) {
@@ -546,35 +748,28 @@ struct render *render_create(int w, int h, int msaa, char *err, size_t cap)
         free(r);
         return NULL;
     }
-    const int attribs[] = {OSMESA_FORMAT,
-                           OSMESA_BGRA,
-                           OSMESA_DEPTH_BITS,
-                           24,
-                           OSMESA_STENCIL_BITS,
-                           0,
-                           OSMESA_ACCUM_BITS,
-                           0,
-                           OSMESA_PROFILE,
-                           OSMESA_CORE_PROFILE,
-                           OSMESA_CONTEXT_MAJOR_VERSION,
-                           3,
-                           OSMESA_CONTEXT_MINOR_VERSION,
-                           3,
-                           0};
-    r->ctx = OSMesaCreateContextAttribs(attribs, NULL);
-    if (!r->ctx) {
-        snprintf(err, cap, "render: OSMesa could not create an OpenGL 3.3 core context");
+    if (context_create(r, err, cap)) {
         render_destroy(r);
         return NULL;
     }
-    if (!OSMesaMakeCurrent(r->ctx, r->pixels, GL_UNSIGNED_BYTE, w, h)) {
-        snprintf(err, cap, "render: OSMesaMakeCurrent failed");
-        render_destroy(r);
-        return NULL;
-    }
-    OSMesaPixelStore(OSMESA_Y_UP, 0); /* row 0 = top: the one flip */
     const GLubyte *rs = glGetString(GL_RENDERER);
-    snprintf(r->backend, sizeof r->backend, "%s", rs ? (const char *)rs : "unknown");
+    snprintf(r->backend, sizeof r->backend, "%s %s", r->egl ? "EGL" : "OSMesa",
+             rs ? (const char *)rs : "unknown");
+    if (r->egl) {
+        /* no window, no default framebuffer: the frame is resolved into ours */
+        glGenFramebuffers(1, &r->fb_out);
+        glBindFramebuffer(GL_FRAMEBUFFER, r->fb_out);
+        glGenRenderbuffers(1, &r->out_rb);
+        glBindRenderbuffer(GL_RENDERBUFFER, r->out_rb);
+        glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, w, h);
+        glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, r->out_rb);
+        r->flip = fluid_alloc((size_t)w * (size_t)h, 4, "frame read-back");
+        if (!r->flip || glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+            snprintf(err, cap, "render: the EGL output framebuffer is incomplete");
+            render_destroy(r);
+            return NULL;
+        }
+    }
 
     GLint max_samples = 1;
     glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
@@ -626,7 +821,7 @@ void render_destroy(struct render *r)
 {
     if (!r)
         return;
-    if (r->ctx) {
+    if (r->has_ctx && gl_.DeleteProgram) {
         if (r->prog_sphere) glDeleteProgram(r->prog_sphere);
         if (r->prog_tri) glDeleteProgram(r->prog_tri);
         if (r->prog_line) glDeleteProgram(r->prog_line);
@@ -648,8 +843,23 @@ void render_destroy(struct render *r)
         GLuint bufs[4] = {r->vbo_quad, r->vbo_inst, r->vbo_tri, r->vbo_line};
         glDeleteBuffers(4, bufs);
         if (r->vao) glDeleteVertexArrays(1, &r->vao);
-        OSMesaDestroyContext(r->ctx);
+        if (r->fb_out) glDeleteFramebuffers(1, &r->fb_out);
+        if (r->out_rb) glDeleteRenderbuffers(1, &r->out_rb);
     }
+#if FLUID_HAVE_EGL
+    if (r->egl && r->dpy != EGL_NO_DISPLAY) {
+        eglMakeCurrent(r->dpy, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+        if (r->ectx != EGL_NO_CONTEXT)
+            eglDestroyContext(r->dpy, r->ectx);
+        /* no eglTerminate: the display is the process's, and terminating it
+         * unloads Mesa's driver with a few of its allocations still out */
+    }
+#endif
+#if FLUID_HAVE_OSMESA
+    if (!r->egl && r->ctx)
+        OSMesaDestroyContext(r->ctx);
+#endif
+    free(r->flip);
     free(r->spheres.v);
     free(r->fluid.v);
     free(r->tri_opaque.v);
@@ -1070,7 +1280,7 @@ static int fluid_passes(struct render *r)
     int w = r->w, h = r->h;
 
     /* the scene's colour (refraction) and depth (occlusion by solids) */
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, r->fb_out);
     glBindTexture(GL_TEXTURE_2D, r->tex_scene);
     glCopyTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, 0, 0, w, h);
     glBindFramebuffer(GL_READ_FRAMEBUFFER, r->fbo);
@@ -1114,7 +1324,7 @@ static int fluid_passes(struct render *r)
         screen_quad(r);
     }
     /* 4. shading, over the scene */
-    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fb_out);
     glUseProgram(r->prog_comp);
     glUniformMatrix4fv(glGetUniformLocation(r->prog_comp, "proj"), 1, GL_FALSE, r->proj);
     glUniform1i(glGetUniformLocation(r->prog_comp, "ortho"), r->cam.ortho);
@@ -1184,13 +1394,22 @@ int render_finish(struct render *r)
     }
     glFinish();
     double t1 = util_now();
-    /* Resolve the samples into the OSMesa buffer: our read-back. */
+    /* Resolve the samples into the output (OSMesa's buffer is our memory). */
     glBindFramebuffer(GL_READ_FRAMEBUFFER, r->fbo);
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, r->fb_out);
     glBlitFramebuffer(0, 0, r->w, r->h, 0, 0, r->w, r->h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
     if (r->fluid.n && fluid_passes(r))
         return -1;
     glFinish();
+    if (r->egl) {
+        /* GL's rows run bottom-up: read, then flip into the top-down frame */
+        glBindFramebuffer(GL_READ_FRAMEBUFFER, r->fb_out);
+        glPixelStorei(GL_PACK_ALIGNMENT, 4);
+        glReadPixels(0, 0, r->w, r->h, GL_BGRA, GL_UNSIGNED_BYTE, r->flip);
+        size_t row = (size_t)r->w * 4;
+        for (int y = 0; y < r->h; y++)
+            memcpy(r->pixels + (size_t)y * row, r->flip + (size_t)(r->h - 1 - y) * row, row);
+    }
     if (r->has_image)
         composite_image(r);
     r->draw_ms = 1e3 * (t1 - t0);

@@ -579,6 +579,76 @@ static void test_surface_3d(void **state)
     remove(scene);
 }
 
+/* The two back-ends draw the same picture: a sphere, a translucent box,
+ * lines and a body of water, through OSMesa and through EGL surfaceless. */
+static uint8_t *backend_frame(const char *backend, char *err, size_t cap)
+{
+    setenv("FLUID_GL", backend, 1);
+    struct render *r = render_create(320, 180, 4, err, cap);
+    unsetenv("FLUID_GL");
+    if (!r)
+        return NULL;
+    struct render_camera cam = {0};
+    double lo[3] = {-1, -0.5, -0.5}, hi[3] = {1, 0.5, 0.5}, dir[3] = {0.4, 0.5, 1};
+    render_camera_frame_box(&cam, lo, hi, dir, 0, 320.0 / 180.0);
+    render_set_camera(r, &cam);
+    render_begin(r, bg);
+    const float c[3] = {-0.4f, 0, 0};
+    const double blue[3] = {0.2, 0.4, 0.9}, glass[4] = {0.7, 0.85, 0.9, 0.3}, edge[4] = {0, 0, 0, 1};
+    render_draw_spheres(r, c, NULL, 0.3, NULL, blue, 1);
+    render_draw_box(r, lo, hi, glass, edge, 1);
+    float water[3 * 125];
+    int n = 0;
+    for (int i = 0; i < 5; i++)
+        for (int j = 0; j < 5; j++)
+            for (int k = 0; k < 5; k++, n++) {
+                water[3 * n] = 0.3f + 0.08f * i;
+                water[3 * n + 1] = -0.4f + 0.08f * j;
+                water[3 * n + 2] = -0.2f + 0.08f * k;
+            }
+    render_draw_fluid(r, water, 0.06, NULL, (size_t)n);
+    uint8_t *out = NULL;
+    if (render_finish(r) == 0) {
+        int w, h, stride;
+        uint8_t *px = render_pixels(r, &w, &h, &stride);
+        out = malloc((size_t)stride * (size_t)h);
+        memcpy(out, px, (size_t)stride * (size_t)h);
+    }
+    render_destroy(r);
+    return out;
+}
+
+static void test_backends_agree(void **state)
+{
+    (void)state;
+    char err[256];
+    uint8_t *a = backend_frame("osmesa", err, sizeof err);
+    assert_non_null(a);
+    uint8_t *b = backend_frame("egl", err, sizeof err);
+    if (!b) {
+        print_message("EGL is not available here (%s): only OSMesa checked\n", err);
+        free(a);
+        skip();
+    }
+    double sum = 0;
+    int far = 0, n = 320 * 180, drawn = 0;
+    for (int i = 0; i < n; i++) /* the picture is not empty */
+        drawn += abs(a[4 * i] - (int)(255 * bg[2] + 0.5)) + abs(a[4 * i + 2] - (int)(255 * bg[0] + 0.5)) > 24;
+    assert_true(drawn > n / 20);
+    for (int i = 0; i < n; i++)
+        for (int c = 0; c < 3; c++) {
+            int d = abs(a[4 * i + c] - b[4 * i + c]);
+            sum += d;
+            far += d > 16;
+        }
+    print_message("OSMesa vs EGL: mean difference %.3f levels, %d channel values differ by > 16\n",
+                  sum / (3.0 * n), far);
+    assert_true(sum / (3.0 * n) < 1.0);
+    assert_true(far < n * 3 / 200); /* under 0.5%: edge samples may round differently */
+    free(a);
+    free(b);
+}
+
 static void test_layout_every_scene(void **state)
 {
     (void)state;
@@ -617,6 +687,7 @@ int main(void)
         cmocka_unit_test(test_layout_every_scene),
         cmocka_unit_test(test_surface_2d),
         cmocka_unit_test(test_surface_3d),
+        cmocka_unit_test(test_backends_agree),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
