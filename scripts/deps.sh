@@ -9,8 +9,13 @@
 set -u
 
 # pkg-config module -> Debian package
-LIBS="gsl:libgsl-dev libpng:libpng-dev osmesa:libosmesa6-dev cmocka:libcmocka-dev \
+LIBS="gsl:libgsl-dev libpng:libpng-dev cmocka:libcmocka-dev \
 inih:libinih-dev libcjson:libcjson-dev cairo:libcairo2-dev zlib:zlib1g-dev egl:libegl-dev"
+# OSMesa is wanted beside EGL where the distribution still ships it (Debian
+# 12 does; Mesa 25.1 removed it): required only when apt knows the package.
+if ! command -v apt-cache >/dev/null 2>&1 || apt-cache show libosmesa6-dev >/dev/null 2>&1; then
+    LIBS="$LIBS osmesa:libosmesa6-dev"
+fi
 # program -> Debian package
 TOOLS="pkg-config:pkg-config ffmpeg:ffmpeg ffprobe:ffmpeg man:man-db"
 # plain files -> Debian package (fonts for the HUD and the plots)
