@@ -29,6 +29,8 @@ struct sph_film {
     int cap;
     double cmin, cmax;
     int cmap;
+    float *spray; /* 3D: the spray droplets drawn white */
+    int spray_cap;
     /* the 2D surface: the splatted field, its colour, the image */
     float *field, *tint;
     uint8_t *img;
@@ -81,6 +83,7 @@ void sph_film_destroy(struct sph_film *f)
         return;
     free(f->pos);
     free(f->col);
+    free(f->spray);
     free(f->field);
     free(f->tint);
     free(f->img);
@@ -370,6 +373,20 @@ static int draw_prediction(struct render *r, const struct sph *s, const struct s
     return render_draw_lines(r, seg, (size_t)n, line);
 }
 
+static float *spray_grow(struct sph_film *f, int n)
+{
+    if (n <= f->spray_cap)
+        return f->spray;
+    int cap = f->spray_cap ? 2 * f->spray_cap : 256;
+    while (cap < n)
+        cap *= 2;
+    float *p = realloc(f->spray, (size_t)cap * 3 * sizeof *p);
+    if (!p)
+        return NULL;
+    f->spray_cap = cap;
+    return p;
+}
+
 /* The 2D surface (render.style = surface): every particle splats
  * w = (1 - d^2 / R^2)^3, R = SURF_RADIUS spacings, into a field on the
  * frame's pixels (with its colour, weighted alike); the liquid is where the
@@ -547,14 +564,31 @@ int sph_film_draw(struct sph_film *f, struct render *r, struct frame_hud *hud,
          * fluid neighbours (the free surface, the walls seen through the
          * glass, spray); the inside of the body is hidden behind them, and
          * on llvmpipe each point costs as much as its pixels */
-        const double full = 1.05 * s->lattice_neighbours;
-        int m = 0;
-        for (int i = 0; i < P->n; i++)
+        const double full = 1.05 * s->lattice_neighbours, spray = 0.2 * s->lattice_neighbours;
+        int m = 0, ns = 0;
+        for (int i = 0; i < P->n; i++) {
+            int nb = P->nnb[i] + (int)(s->lattice_neighbours * P->rho_wall[i] / s->prm.rho0);
+            if (s->t > 0 && nb < spray) {
+                /* spray: a particle nearly alone in the air is a white droplet,
+                 * not part of the body (foam and spray of the issue) */
+                float *grown = spray_grow(f, ns + 1);
+                if (!grown)
+                    return -1;
+                f->spray = grown;
+                memcpy(f->spray + 3 * ns, f->pos + 3 * i, 3 * sizeof *f->pos);
+                ns++;
+                continue;
+            }
             if (P->nnb[i] < full || s->t == 0) {
                 memmove(f->pos + 3 * m, f->pos + 3 * i, 3 * sizeof *f->pos);
                 memmove(f->col + 3 * m, f->col + 3 * i, 3 * sizeof *f->col);
                 m++;
             }
+        }
+        const double foam[3] = {0.93, 0.96, 1.0};
+        if (ns && render_draw_spheres(r, f->spray, NULL, s->prm.radius, NULL, foam,
+                                      (size_t)ns))
+            return -1;
         /* spheres of 1.5 radii close the gaps of a disordered surface layer
          * (0.25 spacings of bloat, which the smoothing rounds off) */
         if (render_draw_fluid(r, f->pos, 1.5 * s->prm.radius, by == COLOR_NONE ? NULL : f->col,
