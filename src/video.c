@@ -17,14 +17,11 @@
 #include "fluid/signals.h"
 #include "fluid/util.h"
 
-/* Run argv with stdout to out_fd (-1 = /dev/null) and stderr to err_fd (-1 =
- * /dev/null); return the exit status, 127 when it could not be started,
- * VIDEO_CHILD_INTERRUPTED when a signal asked the run to stop (the child is
- * then stopped).  The child gets its own process group, so the terminal's
- * Ctrl-C reaches only us and we decide, and dies with us if we are killed
- * (PR_SET_PDEATHSIG), so it is never orphaned. */
-#define VIDEO_CHILD_INTERRUPTED 1000
-static int run_child(const char *const argv[], int out_fd, int err_fd)
+/* Start argv with stdin from in_fd, stdout to out_fd and stderr to err_fd
+ * (-1: /dev/null); the child's pid, or -1.  The child gets its own process
+ * group, so the terminal's Ctrl-C reaches only us and we decide, and dies
+ * with us if we are killed (PR_SET_PDEATHSIG), so it is never orphaned. */
+static pid_t spawn(const char *const argv[], int in_fd, int out_fd, int err_fd)
 {
     /* execvp takes char *const[] for historical reasons and does not write
      * to the strings; copy the pointers instead of casting const away. */
@@ -36,8 +33,6 @@ static int run_child(const char *const argv[], int out_fd, int err_fd)
     args[n] = NULL;
     pid_t parent = getpid();
     pid_t pid = fork();
-    if (pid < 0)
-        return 127;
     if (pid == 0) {
         setpgid(0, 0);
         prctl(PR_SET_PDEATHSIG, SIGKILL);
@@ -45,15 +40,26 @@ static int run_child(const char *const argv[], int out_fd, int err_fd)
             _exit(127); /* the parent died before the prctl */
         signal(SIGINT, SIG_DFL);
         signal(SIGTERM, SIG_DFL);
+        signal(SIGPIPE, SIG_DFL);
         int null = open("/dev/null", O_RDWR);
-        dup2(null, 0);
+        dup2(in_fd >= 0 ? in_fd : null, 0);
         dup2(out_fd >= 0 ? out_fd : null, 1);
         dup2(err_fd >= 0 ? err_fd : null, 2);
         execvp(args[0], args);
         _exit(127);
     }
-    signals_set_child(pid);
-    int st, stopped = 0, pending0 = signals_count();
+    if (pid > 0)
+        signals_set_child(pid);
+    return pid;
+}
+
+/* Wait for a spawned child: its exit status, 128 when a signal ended it,
+ * 127 when it cannot be waited for, VIDEO_CHILD_INTERRUPTED when a new
+ * signal asked the run to stop (the child is then killed). */
+#define VIDEO_CHILD_INTERRUPTED 1000
+static int wait_child(pid_t pid)
+{
+    int st = 0, stopped = 0, pending0 = signals_count();
     while (waitpid(pid, &st, 0) < 0) {
         if (errno != EINTR) {
             signals_set_child(0);
@@ -68,6 +74,13 @@ static int run_child(const char *const argv[], int out_fd, int err_fd)
     if (stopped)
         return VIDEO_CHILD_INTERRUPTED;
     return WIFEXITED(st) ? WEXITSTATUS(st) : 128;
+}
+
+/* Run argv to its end (see spawn and wait_child). */
+static int run_child(const char *const argv[], int out_fd, int err_fd)
+{
+    pid_t pid = spawn(argv, -1, out_fd, err_fd);
+    return pid < 0 ? 127 : wait_child(pid);
 }
 
 int video_have_ffmpeg(void)
@@ -92,6 +105,45 @@ static int log_has_errors(const char *log_path)
         }
     fclose(fp);
     return any;
+}
+
+/* After ffmpeg exited with rc: name the film only when it exited 0, logged
+ * no error, and the file probes with expected_frames frames (<= 0: at least
+ * one); else remove it.  The log goes when the film is good (or when a
+ * signal stopped it), and stays to say why otherwise.  A video_status. */
+static int finish_film(int rc, const char *tmp, int slot, const char *out, const char *log,
+                       int expected_frames)
+{
+    int status = VIDEO_OK;
+    if (rc == VIDEO_CHILD_INTERRUPTED) {
+        status = VIDEO_INTERRUPTED;
+    } else if (rc != 0 || log_has_errors(log)) {
+        status = VIDEO_FAILED;
+    } else {
+        /* Trust the file, not the exit code: it must open and hold every frame. */
+        int frames = -1;
+        if (video_count_frames(tmp, &frames) || frames < 1 ||
+            (expected_frames > 0 && frames != expected_frames)) {
+            FILE *lf = fopen(log, "a");
+            if (lf) {
+                fprintf(lf, "fluid: the encoded file is unreadable or incomplete (%d of %d "
+                            "frames)\n",
+                        frames, expected_frames);
+                fclose(lf);
+            }
+            status = signals_pending() ? VIDEO_INTERRUPTED : VIDEO_FAILED;
+        }
+    }
+    if (status == VIDEO_OK && rename(tmp, out) != 0)
+        status = VIDEO_FAILED;
+    if (status != VIDEO_OK)
+        remove(tmp);
+    signals_untrack(slot);
+    if (status == VIDEO_OK)
+        util_sync_dir(out);
+    if (status != VIDEO_FAILED)
+        remove(log);
+    return status;
 }
 
 int video_encode(const char *frames_dir, double fps, int expected_frames, const char *out_mp4,
@@ -119,38 +171,7 @@ int video_encode(const char *frames_dir, double fps, int expected_frames, const 
     int rc = run_child(argv, -1, log);
     if (log >= 0)
         close(log);
-    int status = VIDEO_OK;
-    if (rc == VIDEO_CHILD_INTERRUPTED) {
-        status = VIDEO_INTERRUPTED;
-    } else if (rc != 0 || log_has_errors(log_path)) {
-        status = VIDEO_FAILED;
-    } else {
-        /* Trust the file, not the exit code: it must open and hold every frame. */
-        int frames = -1;
-        if (video_count_frames(tmp, &frames) || frames < 1 ||
-            (expected_frames > 0 && frames != expected_frames)) {
-            FILE *lf = fopen(log_path, "a");
-            if (lf) {
-                fprintf(lf, "fluid: the encoded file is unreadable or incomplete (%d of %d "
-                            "frames)\n",
-                        frames, expected_frames);
-                fclose(lf);
-            }
-            status = signals_pending() ? VIDEO_INTERRUPTED : VIDEO_FAILED;
-        }
-    }
-    if (status == VIDEO_OK && rename(tmp, out_mp4) != 0)
-        status = VIDEO_FAILED;
-    if (status != VIDEO_OK)
-        remove(tmp);
-    signals_untrack(slot);
-    if (status == VIDEO_OK) {
-        util_sync_dir(out_mp4);
-        remove(log_path);
-    } else if (status == VIDEO_INTERRUPTED) {
-        remove(log_path);
-    }
-    return status;
+    return finish_film(rc, tmp, slot, out_mp4, log_path, expected_frames);
 }
 
 int video_count_frames(const char *path, int *frames)
@@ -266,29 +287,7 @@ struct video_stream *video_stream_open(const char *out_mp4, int w, int h, double
         return NULL;
     }
     int log = open(log_path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    pid_t parent = getpid();
-    pid_t pid = fork();
-    if (pid == 0) {
-        setpgid(0, 0);
-        prctl(PR_SET_PDEATHSIG, SIGKILL);
-        if (getppid() != parent)
-            _exit(127);
-        signal(SIGINT, SIG_DFL);
-        signal(SIGTERM, SIG_DFL);
-        signal(SIGPIPE, SIG_DFL);
-        int null = open("/dev/null", O_RDWR);
-        dup2(pfd[0], 0);
-        dup2(null, 1);
-        dup2(log >= 0 ? log : null, 2);
-        char *args[64];
-        size_t n = 0;
-        while (argv[n] && n < 63)
-            n++;
-        memcpy(args, argv, n * sizeof *args);
-        args[n] = NULL;
-        execvp(args[0], args);
-        _exit(127);
-    }
+    pid_t pid = spawn(argv, pfd[0], -1, log);
     close(pfd[0]);
     if (log >= 0)
         close(log);
@@ -299,7 +298,6 @@ struct video_stream *video_stream_open(const char *out_mp4, int w, int h, double
         free(v);
         return NULL;
     }
-    signals_set_child(pid);
     v->pid = pid;
     v->fd = pfd[1];
     return v;
@@ -327,48 +325,9 @@ int video_stream_frame(struct video_stream *v, const uint8_t *bgra, int stride)
 
 int video_stream_close(struct video_stream *v, int expected_frames)
 {
-    close(v->fd);
-    int st = 0, stopped = 0;
-    int pending0 = signals_count();
-    while (waitpid(v->pid, &st, 0) < 0) {
-        if (errno != EINTR)
-            break;
-        if (signals_count() != pending0 && !stopped) {
-            kill(v->pid, SIGKILL);
-            stopped = 1;
-        }
-    }
-    signals_set_child(0);
-    int status = VIDEO_OK;
-    if (stopped) {
-        status = VIDEO_INTERRUPTED;
-    } else if (!WIFEXITED(st) || WEXITSTATUS(st) != 0 || log_has_errors(v->log)) {
-        status = VIDEO_FAILED;
-    } else {
-        int frames = -1;
-        if (video_count_frames(v->tmp, &frames) || frames < 1 ||
-            (expected_frames > 0 && frames != expected_frames)) {
-            FILE *lf = fopen(v->log, "a");
-            if (lf) {
-                fprintf(lf, "fluid: the encoded file is unreadable or incomplete (%d of %d "
-                            "frames)\n",
-                        frames, expected_frames);
-                fclose(lf);
-            }
-            status = VIDEO_FAILED;
-        }
-    }
-    if (status == VIDEO_OK && rename(v->tmp, v->out) != 0)
-        status = VIDEO_FAILED;
-    if (status != VIDEO_OK)
-        remove(v->tmp);
-    signals_untrack(v->slot);
-    if (status == VIDEO_OK) {
-        util_sync_dir(v->out);
-        remove(v->log);
-    } else if (status == VIDEO_INTERRUPTED) {
-        remove(v->log);
-    }
+    close(v->fd); /* end of input: ffmpeg writes the trailer and exits */
+    int status = finish_film(wait_child(v->pid), v->tmp, v->slot, v->out, v->log,
+                             expected_frames);
     free(v);
     return status;
 }

@@ -103,8 +103,9 @@ static inline int run_fluid(char *err, size_t cap, ...)
     return WIFEXITED(st) ? WEXITSTATUS(st) : 128;
 }
 
-/* Read a whole file (malloc'd, NUL-terminated) or NULL. */
-static inline char *read_all(const char *path)
+/* Read a whole file (malloc'd, NUL-terminated; binary files too, with their
+ * size in *len when len is not NULL) or NULL. */
+static inline char *read_all_len(const char *path, size_t *len)
 {
     FILE *fp = fopen(path, "rb");
     if (!fp)
@@ -112,11 +113,19 @@ static inline char *read_all(const char *path)
     fseek(fp, 0, SEEK_END);
     long n = ftell(fp);
     fseek(fp, 0, SEEK_SET);
-    char *buf = malloc((size_t)n + 1);
-    size_t got = fread(buf, 1, (size_t)n, fp);
-    buf[got] = '\0';
+    char *buf = n >= 0 ? malloc((size_t)n + 1) : NULL;
+    size_t got = buf ? fread(buf, 1, (size_t)n, fp) : 0;
+    if (buf)
+        buf[got] = '\0';
     fclose(fp);
+    if (len)
+        *len = got;
     return buf;
+}
+
+static inline char *read_all(const char *path)
+{
+    return read_all_len(path, NULL);
 }
 
 #endif

@@ -121,6 +121,23 @@ static int csv_rows(const char *path)
     return n - 1;
 }
 
+/* out/summary.json says "status": status, and holds `also` (may be NULL). */
+static void assert_summary(const char *out, const char *status, const char *also)
+{
+    char path[1400], want[64];
+    snprintf(path, sizeof path, "%s/summary.json", out);
+    char *json = read_all(path);
+    assert_non_null(json);
+    snprintf(want, sizeof want, "\"status\":\t\"%s\"", status);
+    if (!strstr(json, want) || (also && !strstr(json, also)))
+        print_error("%s: expected %s%s%s in:\n%s\n", path, want, also ? " and " : "",
+                    also ? also : "", json);
+    assert_non_null(strstr(json, want));
+    if (also)
+        assert_non_null(strstr(json, also));
+    free(json);
+}
+
 static void rm_rf(const char *dir)
 {
     char cmd[1200];
@@ -143,12 +160,7 @@ static void test_sigint(void **state)
     assert_true(wait_for(probe, pid));
     assert_int_equal(kill(pid, SIGINT), 0);
     assert_int_equal(wait_exit(pid), 130);
-    snprintf(probe, sizeof probe, "%s/summary.json", out);
-    char *json = read_all(probe);
-    assert_non_null(json);
-    assert_non_null(strstr(json, "\"status\":\t\"interrupted\""));
-    assert_non_null(strstr(json, "\"signal\":\t\"SIGINT\""));
-    free(json);
+    assert_summary(out, "interrupted", "\"signal\":\t\"SIGINT\"");
     snprintf(probe, sizeof probe, "%s/timeseries.csv", out);
     int rows = csv_rows(probe);
     assert_true(rows >= 5 && rows < 121); /* the rows so far: not none, not all */
@@ -230,10 +242,7 @@ static void test_kill_and_resume(void **state)
     assert_non_null(tb);
     assert_string_equal(ta, tb); /* the final state */
     free(ta), free(tb);
-    snprintf(probe, sizeof probe, "%s/summary.json", cut);
-    ta = read_all(probe);
-    assert_non_null(strstr(ta, "\"status\":\t\"ok\""));
-    free(ta);
+    assert_summary(cut, "ok", NULL);
     snprintf(probe, sizeof probe, "%s/checkpoint.fluid", cut);
     assert_false(path_exists(probe)); /* finished: nothing left to resume */
     assert_int_equal(run_fluid(err, sizeof err, "resume", cut, NULL), 2);
@@ -286,12 +295,7 @@ static void test_broken_video_refused(void **state)
     assert_int_equal(WEXITSTATUS(st), 1);
     snprintf(path, sizeof path, "%s/water_tower.mp4", out);
     assert_false(path_exists(path));
-    snprintf(path, sizeof path, "%s/summary.json", out);
-    char *json = read_all(path);
-    assert_non_null(json);
-    assert_non_null(strstr(json, "\"status\":\t\"failed\""));
-    assert_non_null(strstr(json, "encoding the video failed"));
-    free(json);
+    assert_summary(out, "failed", "encoding the video failed");
     snprintf(path, sizeof path, "%s/ffmpeg.log", out);
     char *log = read_all(path);
     assert_non_null(log);
@@ -315,12 +319,7 @@ static void test_unwritable_plots_fail(void **state)
     assert_int_equal(run_fluid(err, sizeof err, "run", "water_tower", "-o", out, "--no-video",
                                "--quiet", NULL),
                      1);
-    snprintf(path, sizeof path, "%s/summary.json", out);
-    char *json = read_all(path);
-    assert_non_null(json);
-    assert_non_null(strstr(json, "\"status\":\t\"failed\""));
-    assert_non_null(strstr(json, "writing the plots failed"));
-    free(json);
+    assert_summary(out, "failed", "writing the plots failed");
     rm_rf(dir);
 }
 
@@ -480,11 +479,7 @@ static void test_lost_particles_warn(void **state)
     snprintf(out, sizeof out, "%s/out", dir);
     assert_int_equal(run_fluid(err, sizeof err, "run", scene, "-o", out, "--no-video", NULL), 0);
     assert_non_null(strstr(err, "left the domain"));
-    char path[400];
-    snprintf(path, sizeof path, "%s/summary.json", out);
-    char *json = read_all(path);
-    assert_non_null(strstr(json, "\"status\":\t\"warning\""));
-    free(json);
+    assert_summary(out, "warning", NULL);
     remove(scene);
     rm_rf(dir);
 }

@@ -175,27 +175,6 @@ static void test_vtk_files(void **state)
     assert_int_equal(system(cmd), 0);
 }
 
-/* Read a whole binary file; its size in *len. */
-static char *read_bytes(const char *path, size_t *len)
-{
-    FILE *fp = fopen(path, "rb");
-    if (!fp)
-        return NULL;
-    fseek(fp, 0, SEEK_END);
-    long n = ftell(fp);
-    fseek(fp, 0, SEEK_SET);
-    char *b = malloc((size_t)n + 1);
-    if (b && fread(b, 1, (size_t)n, fp) != (size_t)n) {
-        free(b);
-        b = NULL;
-    }
-    if (b)
-        b[n] = '\0';
-    fclose(fp);
-    *len = (size_t)n;
-    return b;
-}
-
 /* A reader for VTK's appended raw encoding with vtkZLibDataCompressor,
  * written from the format's description: the array's offset attribute
  * counts bytes after the '_' that opens <AppendedData>; there a header of
@@ -274,14 +253,14 @@ static void test_vtk_binary(void **state)
         vtk_series_close(vs);
         char path[300];
         snprintf(path, sizeof path, "%s/vtk/particles_00000.vtu", dir[fmt]);
-        char *b = read_bytes(path, &size[fmt]);
+        char *b = read_all_len(path, &size[fmt]);
         assert_non_null(b);
         free(b);
     }
     char path[300];
     snprintf(path, sizeof path, "%s/vtk/particles_00000.vtu", dir[1]);
-    size_t len;
-    char *b = read_bytes(path, &len);
+    size_t len = 0;
+    char *b = read_all_len(path, &len);
     assert_non_null(b);
     assert_non_null(strstr(b, "NumberOfPoints=\"304\""));
     uint64_t bytes;
