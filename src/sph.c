@@ -1357,7 +1357,7 @@ void sph_stats(const struct sph *s, const double *probe_lo, const double *probe_
         /* full support: its fluid neighbours plus the share of the kernel
          * the walls cover (rho_wall / rho0 of a lattice's neighbours), so
          * that particles at walls, corners and edges count too */
-        if (P->nnb[i] + s->lattice_neighbours * P->rho_wall[i] / rho0 >= full) {
+        if (sph_support(s, i) >= full) {
             double e = fabs(P->rho[i] - rho0) / rho0;
             st->density_error_max = fmax(st->density_error_max, e);
             err_sum += e;

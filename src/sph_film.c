@@ -567,8 +567,7 @@ int sph_film_draw(struct sph_film *f, struct render *r, struct frame_hud *hud,
         const double full = 1.05 * s->lattice_neighbours, spray = 0.2 * s->lattice_neighbours;
         int m = 0, ns = 0;
         for (int i = 0; i < P->n; i++) {
-            int nb = P->nnb[i] + (int)(s->lattice_neighbours * P->rho_wall[i] / s->prm.rho0);
-            if (s->t > 0 && nb < spray) {
+            if (s->t > 0 && sph_support(s, i) < spray) {
                 /* spray: a particle nearly alone in the air is a white droplet,
                  * not part of the body (foam and spray of the issue) */
                 float *grown = spray_grow(f, ns + 1);
@@ -579,7 +578,7 @@ int sph_film_draw(struct sph_film *f, struct render *r, struct frame_hud *hud,
                 ns++;
                 continue;
             }
-            if (P->nnb[i] < full || s->t == 0) {
+            if (P->nnb[i] < full) { /* (before the first step nnb is 0: all drawn) */
                 memmove(f->pos + 3 * m, f->pos + 3 * i, 3 * sizeof *f->pos);
                 memmove(f->col + 3 * m, f->col + 3 * i, 3 * sizeof *f->col);
                 m++;

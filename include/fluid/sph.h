@@ -176,6 +176,14 @@ int sph_step(struct sph *s, double dt, char *err, size_t cap);
  * SPH_STOPPED when should_stop asked, < 0 as sph_step. */
 int sph_advance(struct sph *s, double t_end, char *err, size_t cap);
 
+/* Particle i's neighbours as the last density pass saw them, the walls'
+ * share of its kernel counted as the lattice neighbours it stands for: a
+ * full lattice's count (lattice_neighbours) at a wall or in a corner too. */
+static inline double sph_support(const struct sph *s, int i)
+{
+    return s->P.nnb[i] + s->lattice_neighbours * s->P.rho_wall[i] / s->prm.rho0;
+}
+
 /* Checkpoint the evolving state / restore it into a simulation created
  * from the same scene (checkpoint.h).  0 ok. */
 struct ckpt;
