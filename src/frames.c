@@ -25,7 +25,6 @@ struct frame_sink {
     struct video_stream *stream;
     struct frame_slot slot[FRAMES_QUEUE];
     int head, count; /* queued: slot[head .. head + count) */
-    int busy;        /* the worker is writing slot[head] */
     int stop;
     int failed_k;    /* first frame whose PNG failed, or -1 */
     struct frame_sink_stats st;
@@ -44,7 +43,6 @@ static void *worker(void *arg)
         if (!s->count && s->stop)
             break;
         struct frame_slot *f = &s->slot[s->head];
-        s->busy = 1;
         pthread_mutex_unlock(&s->mu);
         /* outside the lock: the main thread fills the other slots */
         char path[1200];
@@ -65,7 +63,6 @@ static void *worker(void *arg)
             s->failed_k = f->k;
         s->head = (s->head + 1) % FRAMES_QUEUE;
         s->count--;
-        s->busy = 0;
         pthread_cond_broadcast(&s->room);
     }
     pthread_mutex_unlock(&s->mu);

@@ -318,6 +318,8 @@ static int sph_scene_advance(void *self, double t, char *err, size_t cap)
 {
     struct sph_scene *ss = self;
     int rc = sph_advance(ss->s, t, err, cap);
+    if (rc == SPH_STOPPED)
+        return RUN_STOPPED; /* a signal: resumes from here */
     if (rc == 0)
         sph_tank_track(&ss->tank, ss->s);
     return rc;

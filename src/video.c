@@ -246,7 +246,7 @@ struct video_stream {
     pid_t pid;
     int fd; /* the pipe to ffmpeg's stdin */
     int slot;
-    int w, h, frames;
+    int w, h;
     char tmp[1200], out[1100], log[1100];
 };
 
@@ -319,7 +319,6 @@ int video_stream_frame(struct video_stream *v, const uint8_t *bgra, int stride)
             left -= (size_t)n;
         }
     }
-    v->frames++;
     return 0;
 }
 
