@@ -292,7 +292,8 @@ void boundary_free(struct sph_boundary *b)
 }
 
 int boundary_build(struct sph_boundary *b, const struct collider *col, int ncol,
-                   const struct grid *g, const struct kernel *k, double spacing, double rho0)
+                   const struct grid *g, const struct kernel *k, double spacing, double rho0,
+                   int cubic)
 {
     boundary_free(b);
     struct pts p = {NULL, NULL, 0, 0};
@@ -395,7 +396,8 @@ int boundary_build(struct sph_boundary *b, const struct collider *col, int ncol,
                 double dx = grid_wrap(g, 0, b->x[i] - b->x[j]);
                 double dy = grid_wrap(g, 1, b->y[i] - b->y[j]);
                 double dz = dim == 3 ? grid_wrap(g, 2, b->z[i] - b->z[j]) : 0.0;
-                sum += kernel_poly6(k, dx * dx + dy * dy + dz * dz);
+                double r2 = dx * dx + dy * dy + dz * dz;
+                sum += cubic ? kernel_cubic(k, r2) : kernel_poly6(k, r2);
             }
         b->psi[i] = rho0 / sum; /* sum >= W(0) > 0: the particle itself */
     }

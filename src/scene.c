@@ -419,6 +419,7 @@ static const char *const style_names[] = {"auto", "surface", "spheres", NULL};
 static const char *const proj_names[] = {"auto", "perspective", "orthographic", NULL};
 static const char *const boundary_names[] = {"particles", "implicit", NULL};
 static const char *const vtk_format_names[] = {"ascii", "binary", NULL};
+static const char *const solver_names[] = {"mueller", "dfsph", NULL};
 /* index = bit mask of the axes (x 1, y 2, z 4) */
 static const char *const axes_names[] = {"none", "x", "y", "x y", "z", "x z", "y z", "x y z", NULL};
 static const char *const verify_names[] = {"none", "hydrostatic", "still_water", "poiseuille",
@@ -498,6 +499,15 @@ static const struct key_def keys[] = {
      "dynamic viscosity mu"},
     {"fluid", "artificial_viscosity", T_NUM, FL(artificial_viscosity), "0.1", 0, 10, 0, K_SPH, NULL,
      "", "Monaghan alpha (a numerical device, 0 = off)"},
+    {"fluid", "solver", T_ENUM, FL(solver), "mueller", 0, 0, 0, K_SPH, solver_names, "",
+     "mueller (weakly compressible, Mueller et al. 2003) or dfsph (divergence-free SPH, "
+     "incompressible, Bender and Koschier 2017)"},
+    {"fluid", "max_density_error", T_NUM, FL(max_density_error), "1e-3", 0, 0.5, F_LO_OPEN, K_SPH,
+     NULL, "", "dfsph: mean compression the constant-density solve stops at (fraction of rho0)"},
+    {"fluid", "max_divergence_error", T_NUM, FL(max_divergence_error), "1e-3", 0, 0.5, F_LO_OPEN,
+     K_SPH, NULL, "", "dfsph: mean drho/dt dt / rho0 the divergence solve stops at"},
+    {"fluid", "max_iterations", T_INT, FL(max_iterations), "100", 1, 100000, 0, K_SPH, NULL, "",
+     "dfsph: iterations per solve; 5 unconverged steps in a row stop the run"},
     {"fluid", "boundary", T_ENUM, FL(boundary), "particles", 0, 0, 0, K_SPH, boundary_names, "",
      "walls: particles (Akinci boundary particles on every collider) | implicit (the seed's "
      "rho0 F(phi) correction)"},
@@ -508,7 +518,7 @@ static const struct key_def keys[] = {
     {"fluid", "dt", T_NUM, FL(dt), "auto", 0, 10, F_AUTO | F_LO_OPEN, K_SPH, NULL, "s",
      "time step; auto = from the CFL, force and viscous limits"},
     {"fluid", "cfl", T_NUM, FL(cfl), "0.4", 0, 1, F_LO_OPEN, K_SPH, NULL, "",
-     "lambda in dt <= lambda h / (c + v_max)"},
+     "lambda in dt <= lambda h / (c + v_max) (dfsph: lambda h / v_max, at most 5 ms)"},
     {"fluid", "max_speed", T_NUM, FL(max_speed), "auto", 0, 1e6, F_AUTO | F_LO_OPEN, K_SPH, NULL,
      "m/s", "speed that counts as unstable; auto = c + 2 sqrt(2 g L) + 2 |v0|"},
 
@@ -1062,6 +1072,12 @@ static int validate(struct raw *r, struct scene *sc, struct scene_error *err)
                      "particle_spacing (%g..%g m), got %g",
                 key_where(r, "fluid", 0, "kernel_radius", at, sizeof at), fl->particle_spacing,
                 6 * fl->particle_spacing, fl->kernel_radius);
+        return -1;
+    }
+    if (fl->solver == SPH_DFSPH && fl->boundary != SPH_BOUNDARY_PARTICLES) {
+        set_err(err, "%s: fluid.boundary: expected particles with solver = dfsph (the pressure "
+                     "solve needs the walls as particles), got implicit",
+                key_where(r, "fluid", 0, "boundary", at, sizeof at));
         return -1;
     }
     if (sc->nblocks == 0) {

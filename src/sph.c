@@ -16,6 +16,7 @@
 
 #include "fluid/checkpoint.h"
 #include "fluid/util.h"
+#include "sph_internal.h"
 
 /* Cells of side h / K searched +-K around a particle: K = 2 scans (5/6)^3 =
  * 58% of the volume of the classic 3^3 cells of side h (fewer candidates per
@@ -60,6 +61,11 @@ static double poly6_of_r2(const struct kernel *k, double r2)
 static double r2_visc_lap(const struct kernel *k, double r2)
 {
     return r2 * kernel_visc_lap(k, sqrt(r2));
+}
+
+static double cubic_of_r2(const struct kernel *k, double r2)
+{
+    return kernel_cubic(k, r2);
 }
 
 double sph_lattice_mass(int dim, double spacing, double h, double rho0, double *neighbours)
@@ -162,6 +168,8 @@ struct sph *sph_create(const struct sph_params *prm, const double lo[3], const d
     s->min_pair_distance = HUGE_VAL;
     if (!(s->prm.mass > 0))
         s->prm.mass = sph_lattice_mass(prm->dim, prm->spacing, prm->h, prm->rho0, NULL);
+    if (prm->solver == SPH_DFSPH) /* its density kernel is the cubic spline */
+        s->prm.mass = prm->rho0 / lattice_sum(prm->dim, prm->spacing, prm->h, cubic_of_r2, NULL);
     s->visc_lattice = sph_viscosity_lattice_factor(prm->dim, prm->spacing, prm->h, s->prm.mass,
                                                    prm->rho0);
     for (int d = 0; d < 3; d++) {
@@ -181,6 +189,8 @@ struct sph *sph_create(const struct sph_params *prm, const double lo[3], const d
     }
     s->a_max = vnorm3(prm->g);
     s->walls = prm->boundary == SPH_BOUNDARY_IMPLICIT;
+    s->dfsph_warm = 1;
+    s->pressure_forces = prm->solver == SPH_MUELLER;
     if (s->walls)
         wall_table(s);
     /* A domain of many more cells than any fluid fills (a +-300 m box
@@ -231,6 +241,7 @@ void sph_destroy(struct sph *s)
     free(s->spare), free(s->ispare), free(s->nbl), free(s->bnl);
     boundary_free(&s->B);
     free(s->xs[0]), free(s->xs[1]), free(s->xs[2]);
+    sph_dfsph_free(&s->dfsph);
     grid_free(&s->grid);
     free(s);
 }
@@ -299,18 +310,6 @@ int sph_add_block(struct sph *s, const double lo[3], const double hi[3], const d
 
 /* ---- neighbours ------------------------------------------------------------- */
 
-/* The neighbour lists of particle i (nbcap / bnbcap slots; nnb[i] / bnb[i]
- * entries when they fit). */
-static inline int *nb_list(const struct sph *s, int i)
-{
-    return s->nbl + (size_t)i * (size_t)s->nbcap;
-}
-
-static inline int *bnb_list(const struct sph *s, int i)
-{
-    return s->bnl + (size_t)i * (size_t)s->bnbcap;
-}
-
 /* Permute one array into cell order through the spare buffer (pointer swap). */
 static void permute(double **arr, double **spare, const int *order, int n)
 {
@@ -320,11 +319,6 @@ static void permute(double **arr, double **spare, const int *order, int n)
         dst[k] = src[order[k]];
     *arr = dst;
     *spare = src;
-}
-
-static int any_periodic(const struct sph *s)
-{
-    return s->grid.periodic[0] || s->grid.periodic[1] || s->grid.periodic[2];
 }
 
 /* Tanks' orifices are closed until open_at: decided at the start of each
@@ -403,13 +397,13 @@ static int grid_follow(struct sph *s)
     return 0;
 }
 
-static int neighbours_build(struct sph *s)
+int sph_neighbours_build(struct sph *s)
 {
     struct sph_particles *P = &s->P;
     tanks_update(s);
     if (s->grid_bounded && grid_follow(s))
         return -1;
-    if (any_periodic(s)) {
+    if (sph_any_periodic(s)) {
         const int n = P->n;
 #pragma omp parallel for schedule(static)
         for (int i = 0; i < n; i++)
@@ -422,6 +416,11 @@ static int neighbours_build(struct sph *s)
     double **arrs[] = {&P->x, &P->y, &P->z, &P->vx, &P->vy, &P->vz};
     for (int a = 0; a < 6; a++)
         permute(arrs[a], &s->spare, order, inside);
+    /* the pressure solver's warm start travels with its particle */
+    if (s->dfsph.kappa) {
+        permute(&s->dfsph.kappa, &s->spare, order, inside);
+        permute(&s->dfsph.kappa_v, &s->spare, order, inside);
+    }
     /* rho, p, a are recomputed every step: no need to carry them. */
     int *ids = s->ispare;
     for (int k = 0; k < inside; k++)
@@ -432,7 +431,7 @@ static int neighbours_build(struct sph *s)
     P->n = inside;
     if (s->boundary_dirty && !s->walls) {
         if (boundary_build(&s->B, s->col, s->ncol, &s->grid, &s->kern, s->prm.spacing,
-                           s->prm.rho0))
+                           s->prm.rho0, s->prm.solver == SPH_DFSPH))
             return -1;
     }
     s->boundary_dirty = 0;
@@ -440,35 +439,6 @@ static int neighbours_build(struct sph *s)
 }
 
 /* ---- the passes (templated on dim and periodicity by constant propagation) -- */
-
-/* The candidates of the particles of cell c: the 3^d cells around it as runs
- * of the cell-ordered arrays (fluid: grid.cell_start; boundary:
- * B.cell_start).  Brute force: one run of everything. */
-static inline int cell_runs(const struct sph *s, const int *cell_start, int nall, int c,
-                            int run[GRID_MAX_RUNS][2])
-{
-    if (s->brute) {
-        run[0][0] = 0;
-        run[0][1] = nall;
-        return 1;
-    }
-    return grid_runs(&s->grid, cell_start, c, run);
-}
-
-/* The separation of two particles along the used axes, nearest image on
- * periodic axes (per is a compile-time constant in the specialised passes). */
-#define SEPARATION(g, per, dim, xi, yi, zi, xj, yj, zj, dx, dy, dz)                               \
-    do {                                                                                          \
-        dx = (xi) - (xj);                                                                         \
-        dy = (yi) - (yj);                                                                         \
-        dz = (dim) == 3 ? (zi) - (zj) : 0.0;                                                      \
-        if (per) {                                                                                \
-            dx = grid_wrap(g, 0, dx);                                                             \
-            dy = grid_wrap(g, 1, dy);                                                             \
-            if ((dim) == 3)                                                                       \
-                dz = grid_wrap(g, 2, dz);                                                         \
-        }                                                                                         \
-    } while (0)
 
 /* ---- walls as fluid at rest (boundary = implicit) --------------------------------
  *
@@ -595,8 +565,25 @@ static inline void wall_pressure(const struct sph *s, double x, double y, double
 /* One particle (the brute-force reference, and the fallback of a cell whose
  * buffer could not grow).  Always inlined so that dim and per are
  * compile-time constants inside the OpenMP-outlined loops. */
+/* The density kernel without its normalisation: poly6's (h^2 - r^2)^3, or
+ * the cubic spline's W / sigma (cub, for dfsph), for r2 < h^2. */
+static inline __attribute__((always_inline)) double w_unit(const struct kernel *k, double r2,
+                                                            const int cub)
+{
+    if (cub)
+        return kernel_cubic_unit(k, r2);
+    double d = k->h2 - r2;
+    return d * d * d;
+}
+
+static inline double w_norm(const struct kernel *k, const int cub)
+{
+    return cub ? k->c_cubic : k->c_poly6;
+}
+
 static inline __attribute__((always_inline)) double density_one(struct sph *s, int i,
-                                                                 const int dim, const int per)
+                                                                 const int dim, const int per,
+                                                                 const int cub)
 {
     struct sph_particles *P = &s->P;
     const struct grid *g = &s->grid;
@@ -617,8 +604,7 @@ static inline __attribute__((always_inline)) double density_one(struct sph *s, i
             SEPARATION(g, per, dim, xi, yi, zi, x[j], y[j], z[j], dx, dy, dz);
             double r2 = dx * dx + dy * dy + dz * dz;
             if (r2 < h2) {
-                double d = h2 - r2;
-                sum += d * d * d;
+                sum += w_unit(&s->kern, r2, cub);
                 if (j != i) {
                     if (nb < cap)
                         list[nb] = j;
@@ -638,16 +624,15 @@ static inline __attribute__((always_inline)) double density_one(struct sph *s, i
                 SEPARATION(g, per, dim, xi, yi, zi, B->x[j], B->y[j], B->z[j], dx, dy, dz);
                 double r2 = dx * dx + dy * dy + dz * dz;
                 if (r2 < h2) {
-                    double d = h2 - r2;
-                    bsum += B->psi[j] * d * d * d;
+                    bsum += B->psi[j] * w_unit(&s->kern, r2, cub);
                     if (bnb < s->bnbcap)
                         bl[bnb] = j;
                     bnb++;
                 }
             }
     }
-    double wall = s->kern.c_poly6 * bsum + wall_density(s, xi, yi, zi);
-    P->rho[i] = s->prm.mass * s->kern.c_poly6 * sum + wall;
+    double wall = w_norm(&s->kern, cub) * bsum + wall_density(s, xi, yi, zi);
+    P->rho[i] = s->prm.mass * w_norm(&s->kern, cub) * sum + wall;
     P->rho_wall[i] = wall;
     P->nnb[i] = nb;
     P->bnb[i] = bnb;
@@ -743,7 +728,8 @@ cand_select(const struct grid *g, struct cand_buf *b, int m, double xi, double y
 static inline __attribute__((always_inline)) int density_cell(struct sph *s, int c,
                                                               struct cand_buf *fb,
                                                               struct cand_buf *bb, const int dim,
-                                                              const int per, double *rmin2_out)
+                                                              const int per, const int cub,
+                                                              double *rmin2_out)
 {
     const struct grid *g = &s->grid;
     const struct sph_boundary *B = &s->B;
@@ -763,7 +749,7 @@ static inline __attribute__((always_inline)) int density_cell(struct sph *s, int
         if (mb < 0)
             return -1;
     }
-    const double h2 = s->kern.h2, f = s->prm.mass * s->kern.c_poly6, c6 = s->kern.c_poly6;
+    const double h2 = s->kern.h2, c6 = w_norm(&s->kern, cub), f = s->prm.mass * c6;
     const int cap = s->nbcap, bcap = s->bnbcap;
     double rmin2 = *rmin2_out;
     for (int i = p0; i < p1; i++) {
@@ -774,8 +760,8 @@ static inline __attribute__((always_inline)) int density_cell(struct sph *s, int
         int ns = cand_select(g, fb, m, xi, yi, zi, h2, dim, per);
         for (int q = 0; q < ns; q++) {
             int k = fb->sel[q];
-            double r2 = fb->r2[k], d = h2 - r2;
-            sum += d * d * d;
+            double r2 = fb->r2[k];
+            sum += w_unit(&s->kern, r2, cub);
             int j = fb->j[k];
             if (j != i) {
                 if (nb < cap)
@@ -791,8 +777,7 @@ static inline __attribute__((always_inline)) int density_cell(struct sph *s, int
             int nsb = cand_select(g, bb, mb, xi, yi, zi, h2, dim, per);
             for (int q = 0; q < nsb; q++) {
                 int k = bb->sel[q];
-                double d = h2 - bb->r2[k];
-                bsum += bb->w[k] * d * d * d;
+                bsum += bb->w[k] * w_unit(&s->kern, bb->r2[k], cub);
                 if (bnb < bcap)
                     bl[bnb] = bb->j[k];
                 bnb++;
@@ -818,26 +803,32 @@ static inline __attribute__((always_inline)) int density_cell(struct sph *s, int
 #define SPH_CLONES
 #endif
 
-#define DENSITY_VARIANT(name, DIM, PER)                                                           \
+#define DENSITY_VARIANT(name, DIM, PER, CUB)                                                      \
     SPH_CLONES static int name(struct sph *s, int c, struct cand_buf *fb, struct cand_buf *bb,    \
                                double *rmin2)                                                     \
     {                                                                                             \
-        return density_cell(s, c, fb, bb, DIM, PER, rmin2);                                       \
+        return density_cell(s, c, fb, bb, DIM, PER, CUB, rmin2);                                  \
     }
-DENSITY_VARIANT(density_cell2, 2, 0)
-DENSITY_VARIANT(density_cell3, 3, 0)
-DENSITY_VARIANT(density_cell2p, 2, 1)
-DENSITY_VARIANT(density_cell3p, 3, 1)
+DENSITY_VARIANT(density_cell2, 2, 0, 0)
+DENSITY_VARIANT(density_cell3, 3, 0, 0)
+DENSITY_VARIANT(density_cell2p, 2, 1, 0)
+DENSITY_VARIANT(density_cell3p, 3, 1, 0)
+DENSITY_VARIANT(density_cell2c, 2, 0, 1)
+DENSITY_VARIANT(density_cell3c, 3, 0, 1)
+DENSITY_VARIANT(density_cell2pc, 2, 1, 1)
+DENSITY_VARIANT(density_cell3pc, 3, 1, 1)
 
 static double density_one_any(struct sph *s, int i)
 {
-    int per = any_periodic(s);
+    int per = sph_any_periodic(s), cub = s->prm.solver == SPH_DFSPH;
+    if (cub)
+        return s->prm.dim == 3 ? density_one(s, i, 3, 1, 1) : density_one(s, i, 2, 1, 1);
     if (s->prm.dim == 3)
-        return per ? density_one(s, i, 3, 1) : density_one(s, i, 3, 0);
-    return per ? density_one(s, i, 2, 1) : density_one(s, i, 2, 0);
+        return per ? density_one(s, i, 3, 1, 0) : density_one(s, i, 3, 0, 0);
+    return per ? density_one(s, i, 2, 1, 0) : density_one(s, i, 2, 0, 0);
 }
 
-static void density_pass(struct sph *s)
+void sph_density_pass(struct sph *s)
 {
     const int n = s->P.n;
     double rmin2 = HUGE_VAL;
@@ -848,10 +839,14 @@ static void density_pass(struct sph *s)
             rmin2 = r < rmin2 ? r : rmin2;
         }
     } else {
-        const int ncells = (int)s->grid.ncells, dim = s->prm.dim, per = any_periodic(s);
-        int (*cell)(struct sph *, int, struct cand_buf *, struct cand_buf *, double *) =
-            dim == 3 ? (per ? density_cell3p : density_cell3)
-                     : (per ? density_cell2p : density_cell2);
+        const int ncells = (int)s->grid.ncells, dim = s->prm.dim, per = sph_any_periodic(s);
+        int (*cell)(struct sph *, int, struct cand_buf *, struct cand_buf *, double *);
+        if (s->prm.solver == SPH_DFSPH)
+            cell = dim == 3 ? (per ? density_cell3pc : density_cell3c)
+                            : (per ? density_cell2pc : density_cell2c);
+        else
+            cell = dim == 3 ? (per ? density_cell3p : density_cell3)
+                            : (per ? density_cell2p : density_cell2);
 #pragma omp parallel reduction(min : rmin2)
         {
             struct cand_buf fb = {0}, bb = {0};
@@ -1026,8 +1021,7 @@ static inline __attribute__((always_inline)) double force_one(struct sph *s, int
                 if (!(r2 < h2))
                     continue;
                 double r = sqrt(r2), hr = h - r, psi = B->psi[b];
-                double dd = h2 - r2;
-                double gw = -6.0 * k->c_poly6 * dd * dd; /* grad W_poly6 = gw (x_i - x_b) */
+                double gw = kernel_poly6_grad_over_r(k, r2); /* grad W_poly6 = gw (x_i - x_b) */
                 /* p_b = p_i + rho_i g . (x_b - x_i), clamped like p */
                 double pb = pi - rhoi * (q->g[0] * dx + q->g[1] * dy + q->g[2] * dz);
                 pb = clamp && pb < 0 ? 0.0 : pb;
@@ -1056,7 +1050,7 @@ static inline __attribute__((always_inline)) double force_one(struct sph *s, int
     }
     /* the viscous terms with the lattice factor (see sph.h) */
     const double mul = mu * s->visc_lattice;
-    const double bp = -irhoi / q->rho0, bv = mul * irhoi / q->rho0;
+    const double bp = s->pressure_forces ? -irhoi / q->rho0 : 0.0, bv = mul * irhoi / q->rho0;
     double vfac = mul * m * irhoi;
     double wall[3] = {0, 0, 0};
     wall_pressure(s, xi, yi, zi, pi * irhoi, wall);
@@ -1084,9 +1078,9 @@ FORCE_VARIANT(force_one3, 3, 0)
 FORCE_VARIANT(force_one2p, 2, 1)
 FORCE_VARIANT(force_one3p, 3, 1)
 
-static void force_pass(struct sph *s)
+void sph_force_pass(struct sph *s)
 {
-    const int n = s->P.n, per = any_periodic(s);
+    const int n = s->P.n, per = sph_any_periodic(s);
     double (*one)(struct sph *, int) = s->prm.dim == 3 ? (per ? force_one3p : force_one3)
                                                        : (per ? force_one2p : force_one2);
     double amax = 0;
@@ -1119,7 +1113,7 @@ static void integrate(struct sph *s, double dt)
     }
 }
 
-static void collide(struct sph *s)
+void sph_collide(struct sph *s)
 {
     struct sph_particles *P = &s->P;
     const int n = P->n;
@@ -1142,7 +1136,7 @@ static void collide(struct sph *s)
 
 /* Remove the particles inside a sink (keeping the order of the others) and
  * count their volume m / rho0 as outflow. */
-static void sinks(struct sph *s)
+void sph_sinks(struct sph *s)
 {
     if (!s->nsinks)
         return;
@@ -1168,6 +1162,8 @@ static void sinks(struct sph *s)
             P->ax[w] = P->ax[i], P->ay[w] = P->ay[i], P->az[w] = P->az[i];
             P->rho[w] = P->rho[i], P->p[w] = P->p[i], P->nnb[w] = P->nnb[i], P->id[w] = P->id[i];
             P->bnb[w] = P->bnb[i], P->rho_wall[w] = P->rho_wall[i];
+            if (s->dfsph.kappa)
+                s->dfsph.kappa[w] = s->dfsph.kappa[i], s->dfsph.kappa_v[w] = s->dfsph.kappa_v[i];
         }
         w++;
     }
@@ -1179,7 +1175,10 @@ double sph_dt_limits(const struct sph *s, double *cfl_limit, double *force_limit
 {
     const struct sph_params *q = &s->prm;
     double h = q->h;
-    *cfl_limit = q->cfl * h / (q->c + s->v_max);
+    if (q->solver == SPH_DFSPH) /* incompressible: the particle speed, capped */
+        *cfl_limit = fmin(SPH_DFSPH_DT_MAX, s->v_max > 0 ? q->cfl * h / s->v_max : HUGE_VAL);
+    else
+        *cfl_limit = q->cfl * h / (q->c + s->v_max);
     *force_limit = s->a_max > 0 ? 0.25 * sqrt(h / s->a_max) : HUGE_VAL;
     double mu = q->mu * s->visc_lattice; /* the viscosity the force pass applies */
     *visc_limit = mu > 0 ? 0.125 * h * h * q->rho0 / mu : HUGE_VAL;
@@ -1188,15 +1187,15 @@ double sph_dt_limits(const struct sph *s, double *cfl_limit, double *force_limit
 
 int sph_update_density(struct sph *s)
 {
-    if (neighbours_build(s))
+    if (sph_neighbours_build(s))
         return -1;
-    density_pass(s);
+    sph_density_pass(s);
     pressure_pass(s);
     return 0;
 }
 
 /* First particle (lowest id) that is non-finite or faster than the bound. */
-static int check_stability(struct sph *s, double dt, char *err, size_t cap)
+int sph_check_stability(struct sph *s, double dt, char *err, size_t cap)
 {
     struct sph_particles *P = &s->P;
     double vmax2 = 0, bound2 = s->prm.max_speed * s->prm.max_speed;
@@ -1256,16 +1255,18 @@ static int check_stability(struct sph *s, double dt, char *err, size_t cap)
 
 int sph_step(struct sph *s, double dt, char *err, size_t cap)
 {
+    if (s->prm.solver == SPH_DFSPH)
+        return sph_dfsph_step(s, dt, err, cap);
     double t0 = util_now();
-    if (neighbours_build(s)) {
+    if (sph_neighbours_build(s)) {
         snprintf(err, cap, "out of memory building the grid");
         return -2;
     }
     double t1 = util_now();
-    density_pass(s);
+    sph_density_pass(s);
     pressure_pass(s);
     double t2 = util_now();
-    force_pass(s);
+    sph_force_pass(s);
     double t3 = util_now();
     integrate(s, dt);
     double t4 = util_now();
@@ -1274,9 +1275,9 @@ int sph_step(struct sph *s, double dt, char *err, size_t cap)
     s->dt_last = dt;
     /* Checked before the collisions: a wall would hide a blow-up by killing
      * the normal velocity of the particles it pushes back every step. */
-    int unstable = check_stability(s, dt, err, cap);
-    collide(s);
-    sinks(s);
+    int unstable = sph_check_stability(s, dt, err, cap);
+    sph_collide(s);
+    sph_sinks(s);
     double t5 = util_now();
     s->phase_seconds[PH_GRID] += t1 - t0;
     s->phase_seconds[PH_DENSITY] += t2 - t1;

@@ -37,13 +37,15 @@
 
 enum {
     C_T, C_DT, C_STEPS, C_KE, C_DERR_MAX, C_DERR_MEAN, C_VMAX, C_FRONT, C_LEVEL, C_OUTFLOW,
-    C_PARTICLES, C_REMOVED, C_TANK_VOLUME, C_Q, C_H_TOR, C_Q_TOR, C_JET_X, C_NCOLS
+    C_PARTICLES, C_REMOVED, C_TANK_VOLUME, C_Q, C_H_TOR, C_Q_TOR, C_JET_X, C_DENS_IT, C_DIV_IT,
+    C_DENS_ERR, C_DIV_ERR, C_NCOLS
 };
 
 static const char *const sph_columns[C_NCOLS] = {
     "t", "dt", "steps", "kinetic_energy", "density_error_max", "density_error_mean", "v_max",
     "front_x", "level", "outflow_volume", "particles", "removed", "tank_volume", "q",
-    "h_torricelli", "q_torricelli", "jet_x"};
+    "h_torricelli", "q_torricelli", "jet_x", "density_iterations", "divergence_iterations",
+    "density_solve_error", "divergence_solve_error"};
 
 /* ---- scene -> solver ------------------------------------------------------- */
 
@@ -113,6 +115,10 @@ void sph_params_from_scene(struct sph_params *p, const struct scene *sc)
     p->radius = 0.5 * f->particle_spacing;
     p->mass = sph_lattice_mass(p->dim, p->spacing, p->h, p->rho0, NULL);
     p->boundary = f->boundary;
+    p->solver = f->solver;
+    p->max_density_error = f->max_density_error;
+    p->max_divergence_error = f->max_divergence_error;
+    p->max_iterations = f->max_iterations;
     p->p_background = f->background_pressure;
     for (int d = 0; d < 3; d++)
         p->periodic[d] = sc->domain.present && d < p->dim && (sc->domain.periodic >> d & 1);
@@ -241,6 +247,8 @@ struct sph_scene {
     double derr_mean_sum; /* sum over the samples of the mean density error */
     double mean_nb_sum;
     int nsamples_taken;
+    double dens_it_sum, div_it_sum; /* dfsph iterations over the samples */
+    int dfsph_samples;
     struct sph_tank tank; /* the orifice comparison (tank.present) */
     double t_front_far;   /* s, first time the front is within 2% of its furthest */
     struct sph_film *film;
@@ -349,6 +357,18 @@ static int sph_scene_sample(void *self, double *row, char *err, size_t cap)
     if (!sc->probe.present && ss->tank.present)
         row[C_LEVEL] = ss->tank.level; /* the tank's cavity is the probe */
     row[C_Q] = NAN; /* filled by finalize (centred difference) */
+    /* dfsph: the last step's solves (NAN for mueller) */
+    int df = ss->s->prm.solver == SPH_DFSPH;
+    const struct sph_dfsph *d = &ss->s->dfsph;
+    row[C_DENS_IT] = df ? d->density_iterations : NAN;
+    row[C_DIV_IT] = df ? d->divergence_iterations : NAN;
+    row[C_DENS_ERR] = df ? d->density_error : NAN;
+    row[C_DIV_ERR] = df ? d->divergence_error : NAN;
+    if (df && ss->s->steps > 0) {
+        ss->dens_it_sum += d->density_iterations;
+        ss->div_it_sum += d->divergence_iterations;
+        ss->dfsph_samples++;
+    }
     if (ss->s->t > 0)
         ss->derr_max_run = fmax(ss->derr_max_run, st.density_error_max);
     ss->derr_mean_sum += st.density_error_mean;
@@ -430,6 +450,10 @@ static void sph_scene_summary(void *self, cJSON *root)
     record_json_add(root, "min_pair_distance", s->min_pair_distance);
     record_json_add(root, "boundary_particles", s->B.n);
     record_json_add(root, "viscosity_lattice_factor", s->visc_lattice);
+    record_json_add(root, "density_iterations_mean",
+                    ss->dfsph_samples ? ss->dens_it_sum / ss->dfsph_samples : NAN);
+    record_json_add(root, "divergence_iterations_mean",
+                    ss->dfsph_samples ? ss->div_it_sum / ss->dfsph_samples : NAN);
     record_json_add(root, "removed", (double)(s->removed_domain + s->removed_sink));
     record_json_add(root, "removed_domain", (double)s->removed_domain);
     record_json_add(root, "removed_sink", (double)s->removed_sink);

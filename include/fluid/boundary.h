@@ -37,12 +37,13 @@ struct sph_boundary {
     int *cell_start;    /* ncells + 1 of the fluid grid */
 };
 
-/* Sample the ncol colliders' surfaces within the grid's domain with spacing
+/* Sample the ncol colliders' solids within the grid's domain with spacing
  * about `spacing`, order the particles by cell of g and compute psi with the
- * poly6 kernel k and rest density rho0.  Replaces any previous set.  0 ok,
- * -1 out of memory. */
+ * fluid's density kernel (poly6 of k, or its cubic spline when cubic) and
+ * rest density rho0.  Replaces any previous set.  0 ok, -1 out of memory. */
 int boundary_build(struct sph_boundary *b, const struct collider *col, int ncol,
-                   const struct grid *g, const struct kernel *k, double spacing, double rho0);
+                   const struct grid *g, const struct kernel *k, double spacing, double rho0,
+                   int cubic);
 void boundary_free(struct sph_boundary *b);
 
 #endif

@@ -33,6 +33,7 @@
 struct kernel {
     int dim;
     double h, h2;
+    double c_cubic;      /* sigma of the cubic spline (support h) */
     double c_poly6; /* C6 */
     double c_spiky; /* Cs: magnitude factor of grad W_spiky */
     double c_visc;  /* Cv */
@@ -44,6 +45,7 @@ static inline struct kernel kernel_make(int dim, double h)
     k.dim = dim;
     k.h = h;
     k.h2 = h * h;
+    k.c_cubic = dim == 3 ? 8.0 / (M_PI * h * h * h) : 40.0 / (7.0 * M_PI * h * h);
     if (dim == 3) {
         k.c_poly6 = 315.0 / (64.0 * M_PI * pow(h, 9));
         k.c_spiky = 45.0 / (M_PI * pow(h, 6));
@@ -63,6 +65,57 @@ static inline double kernel_poly6(const struct kernel *k, double r2)
         return 0.0;
     double d = k->h2 - r2;
     return k->c_poly6 * d * d * d;
+}
+
+/* |grad W_poly6| / r from r^2: multiply by x_i - x_j to get grad W_poly6 =
+ * -6 C6 (h^2 - r^2)^2 (x_i - x_j).  The gradient of the density kernel: the
+ * walls' push and DFSPH's pressure solve use it, so that they move the
+ * density that is summed. */
+static inline double kernel_poly6_grad_over_r(const struct kernel *k, double r2)
+{
+    if (r2 >= k->h2)
+        return 0.0;
+    double d = k->h2 - r2;
+    return -6.0 * k->c_poly6 * d * d;
+}
+
+/* The cubic spline of Monaghan ("Smoothed particle hydrodynamics", Annu.
+ * Rev. Astron. Astrophys. 30, 1992) with support h, q = r / h, as written by
+ * Koschier et al. ("Smoothed particle hydrodynamics techniques for the
+ * physics based simulation of fluids and solids", Eurographics tutorial
+ * 2019, eq. 4):
+ *   W = sigma (6 q^3 - 6 q^2 + 1)   q <= 1/2
+ *   W = sigma 2 (1 - q)^3           1/2 < q <= 1
+ * sigma = 8 / (pi h^3) in 3D, 40 / (7 pi h^2) in 2D.  Its gradient does not
+ * vanish near r = 0 like poly6's, so particles do not pair: DFSPH uses it
+ * for its density and its pressure. */
+static inline double kernel_cubic_unit(const struct kernel *k, double r2)
+{
+    if (r2 >= k->h2)
+        return 0.0;
+    double q = sqrt(r2) / k->h;
+    if (q <= 0.5)
+        return 6.0 * q * q * (q - 1.0) + 1.0;
+    double u = 1.0 - q;
+    return 2.0 * u * u * u;
+}
+
+static inline double kernel_cubic(const struct kernel *k, double r2)
+{
+    return k->c_cubic * kernel_cubic_unit(k, r2);
+}
+
+/* |grad W_cubic| / r (negative): times x_i - x_j gives the gradient; 0 at r = 0. */
+static inline double kernel_cubic_grad_over_r(const struct kernel *k, double r2)
+{
+    if (r2 >= k->h2 || r2 <= 0)
+        return 0.0;
+    double r = sqrt(r2), q = r / k->h, d;
+    if (q <= 0.5)
+        d = q * (18.0 * q - 12.0);
+    else
+        d = -6.0 * (1.0 - q) * (1.0 - q);
+    return k->c_cubic * d / (k->h * r);
 }
 
 /* The spiky kernel W_spiky(r) = (Cs / 3) (h - r)^3. */

@@ -73,6 +73,10 @@ struct scene_fluid {
     double artificial_viscosity; /* Monaghan alpha */
     double xsph;                 /* XSPH epsilon, 0 = off */
     int boundary;                /* enum sph_boundary_mode */
+    int solver;                  /* enum sph_solver */
+    double max_density_error;    /* dfsph, fraction */
+    double max_divergence_error; /* dfsph, fraction */
+    int max_iterations;          /* dfsph */
     double background_pressure;  /* Pa */
     double dt;                   /* s; NAN = auto */
     double cfl;                  /* lambda in lambda h / (c + v_max) */

@@ -52,6 +52,7 @@ struct sph_particles {
 };
 
 enum sph_eos { EOS_GAS = 0, EOS_TAIT = 1 };
+enum sph_solver { SPH_MUELLER = 0, SPH_DFSPH = 1 };
 enum sph_boundary_mode { SPH_BOUNDARY_PARTICLES = 0, SPH_BOUNDARY_IMPLICIT = 1 };
 
 enum sph_phase { PH_GRID, PH_DENSITY, PH_FORCES, PH_INTEGRATE, PH_COLLIDE, PH_COUNT };
@@ -78,6 +79,22 @@ struct sph_params {
     int boundary;      /* enum sph_boundary_mode */
     double p_background; /* Pa, added to the equation of state (0 = none) */
     int periodic[3];   /* axes that wrap */
+    int solver;        /* enum sph_solver */
+    double max_density_error;    /* dfsph: mean compression target, fraction of rho0 */
+    double max_divergence_error; /* dfsph: mean drho/dt dt / rho0 target */
+    int max_iterations;          /* dfsph: per solve */
+};
+
+/* DFSPH's per-particle state and per-step statistics (sph_dfsph.c). */
+struct sph_dfsph {
+    double *alpha;   /* 1 / (|sum m grad W|^2 + sum |m grad W|^2), per density pass */
+    double *kappa;   /* m^5/(kg s^2): the constant-density solve's sum, warm start */
+    double *kappa_v; /* the divergence solve's sum, warm start */
+    double *err;     /* scratch: per-particle error of the current iteration */
+    int cap;
+    int density_iterations, divergence_iterations; /* of the last step */
+    double density_error, divergence_error;        /* final, of the last step */
+    int unconverged_steps; /* consecutive steps that hit max_iterations */
 };
 
 #define SPH_MAX_COLLIDERS 16
@@ -86,6 +103,10 @@ struct sph_params {
 /* boundary = particles: the collision guard acts within this many spacings
  * of a surface (implicit walls: half a spacing, the particle radius) */
 #define SPH_GUARD_FRACTION 0.25
+/* dfsph with dt = auto: the CFL step is capped at this (s) */
+#define SPH_DFSPH_DT_MAX 0.005
+/* dfsph: this many consecutive unconverged steps stop the run */
+#define SPH_DFSPH_UNCONVERGED_STEPS 5
 #define SPH_MAX_SINKS 8
 
 struct sph {
@@ -110,6 +131,9 @@ struct sph {
     int bnbcap;
     double min_pair_distance; /* m, smallest fluid-fluid distance seen by a density pass */
     double visc_lattice;      /* lattice factor of the viscosity Laplacian (see below) */
+    int pressure_forces;      /* the force pass applies the pressure terms (mueller) */
+    int dfsph_warm;           /* warm-start the dfsph solves */
+    struct sph_dfsph dfsph;
     double wall_F[SPH_WALL_TABLE + 1]; /* F(d): kernel fraction beyond a wall at d */
     /* evolution */
     double t;

@@ -1,0 +1,389 @@
+/*
+ * sph_dfsph.c - the divergence-free SPH solver of J. Bender and D. Koschier,
+ * "Divergence-free SPH for incompressible and viscous fluids", IEEE TVCG
+ * 23(3), 2017 (fluid.solver = dfsph), over the shared particle state, grid,
+ * neighbour lists and boundary particles of sph.c.
+ *
+ * One step (the paper's Algorithm 1, with dt from the CFL of the particle
+ * speed and no speed of sound):
+ *   neighbours -> densities rho_i and factors alpha_i (eq. 8)
+ *   -> the divergence-free solve: v such that D rho / Dt = 0 (sec. 4.2,
+ *      warm started from the previous step's stiffness)
+ *   -> non-pressure accelerations (gravity, viscosity, boundary friction:
+ *      the force pass of sph.c without its pressure terms), v* = v + dt a
+ *   -> the constant-density solve: v* such that the density predicted at
+ *      t + dt is rho0 (sec. 4.1, warm started)
+ *   -> x += dt v.
+ *
+ * Both solves are the same relaxation (Jacobi: every stiffness first, then
+ * every velocity): per particle, with the stiffness kappa_i = p_i / rho_i^2,
+ *   v_i -= dt sum_j m (kappa_i + kappa_j) grad W_ij + dt sum_b psi_b kappa_i grad W_ib
+ * changes rho_i's rate by -dt kappa_i / alpha_i, where
+ *   1 / alpha_i = |sum_j m grad W_ij + sum_b psi_b grad W_ib|^2 + sum_j |m grad W_ij|^2
+ * (eq. 8 with the boundary particles of Akinci et al. 2012 in the first sum).
+ * So kappa_i = (rho*_i - rho0) alpha_i / dt^2 removes the predicted
+ * compression (eq. 9) and kappa_i = (D rho_i / Dt) alpha_i / dt the
+ * divergence (eq. 11).  Only compression is corrected (kappa >= 0): a free
+ * surface is not pulled together.
+ *
+ * Kernels: the density and the solves use the cubic spline (kernels.h), the
+ * solves its gradient: the velocity change then changes the density that
+ * is summed at the next step, as the paper's derivation assumes.  Measured
+ * before: poly6's gradient (consistent with Mueller's density but zero at r
+ * = 0) let the 2D column pair up and blow up within 0.03 s with h = 3 s;
+ * spiky's (inconsistent with poly6) kept it alive but left 1% density error
+ * and pairs 2e-4 spacings apart.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fluid/sph.h"
+#include "fluid/util.h"
+#include "sph_internal.h"
+
+/* |grad W| / r of the solves' kernel (see the top) */
+static inline double grad_over_r(const struct kernel *k, double r2)
+{
+    return kernel_cubic_grad_over_r(k, r2);
+}
+
+void sph_dfsph_free(struct sph_dfsph *d)
+{
+    free(d->alpha), free(d->kappa), free(d->kappa_v), free(d->err);
+    d->alpha = d->kappa = d->kappa_v = d->err = NULL;
+    d->cap = 0;
+}
+
+static int reserve(struct sph_dfsph *d, int n)
+{
+    if (n <= d->cap && d->alpha)
+        return 0;
+    int cap = n > 1024 ? n : 1024;
+    double **a[] = {&d->alpha, &d->kappa, &d->kappa_v, &d->err};
+    for (int k = 0; k < 4; k++) {
+        double *p = realloc(*a[k], (size_t)cap * sizeof *p);
+        if (!p)
+            return -1;
+        memset(p + d->cap, 0, (size_t)(cap - d->cap) * sizeof *p);
+        *a[k] = p;
+    }
+    d->cap = cap;
+    return 0;
+}
+
+/* The fluid and boundary neighbours of i as index runs (the lists of the
+ * density pass, or its cells again when a list overflowed). */
+struct nbrs {
+    int run[GRID_MAX_RUNS][2], nr;
+    const int *list; /* NULL: runs are indices */
+};
+
+static inline void fluid_nbrs(const struct sph *s, int i, struct nbrs *b)
+{
+    if (s->P.nnb[i] <= s->nbcap) {
+        b->list = nb_list(s, i);
+        b->run[0][0] = 0, b->run[0][1] = s->P.nnb[i], b->nr = 1;
+    } else {
+        b->list = NULL;
+        b->nr = cell_runs(s, s->grid.cell_start, s->P.n, s->brute ? 0 : s->grid.cell_sorted[i],
+                          b->run);
+    }
+}
+
+static inline void boundary_nbrs(const struct sph *s, int i, struct nbrs *b)
+{
+    if (!s->B.n) {
+        b->nr = 0;
+        b->list = NULL;
+    } else if (s->P.bnb[i] <= s->bnbcap) {
+        b->list = bnb_list(s, i);
+        b->run[0][0] = 0, b->run[0][1] = s->P.bnb[i], b->nr = 1;
+    } else {
+        b->list = NULL;
+        b->nr = cell_runs(s, s->B.cell_start, s->B.n, s->brute ? 0 : s->grid.cell_sorted[i],
+                          b->run);
+    }
+}
+
+#define FOR_NBRS(b, jj, j)                                                                        \
+    for (int rr_ = 0; rr_ < (b).nr; rr_++)                                                        \
+        for (int jj = (b).run[rr_][0], j = 0; jj < (b).run[rr_][1]; jj++)                         \
+            if ((j = (b).list ? (b).list[jj] : jj), 1)
+
+/* alpha_i (see the top). */
+static void factors(struct sph *s)
+{
+    const struct sph_particles *P = &s->P;
+    const struct grid *g = &s->grid;
+    const struct kernel *k = &s->kern;
+    const int n = P->n, dim = s->prm.dim;
+    const double m = s->prm.mass;
+    double *alpha = s->dfsph.alpha;
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; i++) {
+        struct nbrs f, b;
+        fluid_nbrs(s, i, &f);
+        boundary_nbrs(s, i, &b);
+        double sx = 0, sy = 0, sz = 0, s2 = 0;
+        FOR_NBRS(f, jj, j)
+        {
+            if (j == i)
+                continue;
+            double dx, dy, dz;
+            SEPARATION(g, 1, dim, P->x[i], P->y[i], P->z[i], P->x[j], P->y[j], P->z[j], dx, dy,
+                       dz);
+            double gw = m * grad_over_r(k, dx * dx + dy * dy + dz * dz);
+            sx += gw * dx, sy += gw * dy, sz += gw * dz;
+            s2 += gw * gw * (dx * dx + dy * dy + dz * dz);
+        }
+        FOR_NBRS(b, jj, j)
+        {
+            double dx, dy, dz;
+            SEPARATION(g, 1, dim, P->x[i], P->y[i], P->z[i], s->B.x[j], s->B.y[j], s->B.z[j], dx,
+                       dy, dz);
+            double gw = s->B.psi[j] * grad_over_r(k, dx * dx + dy * dy + dz * dz);
+            sx += gw * dx, sy += gw * dy, sz += gw * dz;
+        }
+        double D = sx * sx + sy * sy + sz * sz + s2;
+        alpha[i] = D > 1e-30 ? 1.0 / D : 0.0;
+    }
+}
+
+/* The rate of density change D rho_i / Dt = sum_j m (v_i - v_j) . grad W_ij
+ * + sum_b psi_b v_i . grad W_ib (static walls), into err[]. */
+static void density_rate(struct sph *s, double *rate)
+{
+    const struct sph_particles *P = &s->P;
+    const struct grid *g = &s->grid;
+    const struct kernel *k = &s->kern;
+    const int n = P->n, dim = s->prm.dim;
+    const double m = s->prm.mass;
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; i++) {
+        struct nbrs f, b;
+        fluid_nbrs(s, i, &f);
+        boundary_nbrs(s, i, &b);
+        double r = 0;
+        FOR_NBRS(f, jj, j)
+        {
+            if (j == i)
+                continue;
+            double dx, dy, dz;
+            SEPARATION(g, 1, dim, P->x[i], P->y[i], P->z[i], P->x[j], P->y[j], P->z[j], dx, dy,
+                       dz);
+            double gw = m * grad_over_r(k, dx * dx + dy * dy + dz * dz);
+            r += gw * ((P->vx[i] - P->vx[j]) * dx + (P->vy[i] - P->vy[j]) * dy +
+                       (dim == 3 ? (P->vz[i] - P->vz[j]) * dz : 0.0));
+        }
+        FOR_NBRS(b, jj, j)
+        {
+            double dx, dy, dz;
+            SEPARATION(g, 1, dim, P->x[i], P->y[i], P->z[i], s->B.x[j], s->B.y[j], s->B.z[j], dx,
+                       dy, dz);
+            double gw = s->B.psi[j] * grad_over_r(k, dx * dx + dy * dy + dz * dz);
+            r += gw * (P->vx[i] * dx + P->vy[i] * dy + (dim == 3 ? P->vz[i] * dz : 0.0));
+        }
+        rate[i] = r;
+    }
+}
+
+/* v_i -= dt (sum_j m (kappa_i + kappa_j) grad W_ij + sum_b psi_b kappa_i grad W_ib). */
+static void apply_kappa(struct sph *s, const double *kappa, double dt)
+{
+    struct sph_particles *P = &s->P;
+    const struct grid *g = &s->grid;
+    const struct kernel *k = &s->kern;
+    const int n = P->n, dim = s->prm.dim;
+    const double m = s->prm.mass;
+    double *ax = P->ax, *ay = P->ay, *az = P->az; /* scratch: the velocity changes */
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; i++) {
+        struct nbrs f, b;
+        fluid_nbrs(s, i, &f);
+        boundary_nbrs(s, i, &b);
+        double fx = 0, fy = 0, fz = 0, ki = kappa[i];
+        FOR_NBRS(f, jj, j)
+        {
+            if (j == i)
+                continue;
+            double kij = ki + kappa[j];
+            if (kij == 0)
+                continue;
+            double dx, dy, dz;
+            SEPARATION(g, 1, dim, P->x[i], P->y[i], P->z[i], P->x[j], P->y[j], P->z[j], dx, dy,
+                       dz);
+            double gw = m * kij * grad_over_r(k, dx * dx + dy * dy + dz * dz);
+            fx += gw * dx, fy += gw * dy, fz += gw * dz;
+        }
+        if (ki != 0)
+            FOR_NBRS(b, jj, j)
+            {
+                double dx, dy, dz;
+                SEPARATION(g, 1, dim, P->x[i], P->y[i], P->z[i], s->B.x[j], s->B.y[j],
+                           s->B.z[j], dx, dy, dz);
+                double gw =
+                    s->B.psi[j] * ki * grad_over_r(k, dx * dx + dy * dy + dz * dz);
+                fx += gw * dx, fy += gw * dy, fz += gw * dz;
+            }
+        ax[i] = -dt * fx, ay[i] = -dt * fy, az[i] = dim == 3 ? -dt * fz : 0.0;
+    }
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; i++) {
+        P->vx[i] += ax[i];
+        P->vy[i] += ay[i];
+        P->vz[i] += az[i];
+    }
+}
+
+/* One solve.  divergence: the rate is the error (target 0, scaled by dt /
+ * rho0); else the predicted density rho_i + dt rate.  Returns the
+ * iterations; *final the mean error reached. */
+static int solve(struct sph *s, double dt, int divergence, double *final)
+{
+    struct sph_dfsph *d = &s->dfsph;
+    const struct sph_particles *P = &s->P;
+    const int n = P->n, maxit = s->prm.max_iterations;
+    const double rho0 = s->prm.rho0;
+    const double eta = divergence ? s->prm.max_divergence_error : s->prm.max_density_error;
+    double *sum = divergence ? d->kappa_v : d->kappa, *kap = d->err;
+    /* a particle with fewer than half a lattice's neighbours (spray, the
+     * free surface) is left to the density solve in the divergence one */
+    const double sparse = 0.5 * s->lattice_neighbours;
+    /* inside the fluid (a full kernel: fluid plus the walls' share) the
+     * error is two-sided, p may go below the surface's 0: clamping there as
+     * at the free surface splits a lattice into two sublattices that the
+     * SPH gradient cannot tell apart (rows alternately stopped and falling) */
+    const double full = 0.9 * s->lattice_neighbours;
+    const double omega = getenv("DFSPH_OMEGA") ? atof(getenv("DFSPH_OMEGA")) : 0.5;
+    /* warm start (sec. 4.3): half the previous step's stiffness, only where
+     * the particle is compressed now (as SPlisHSPlasH does: a stiffness
+     * carried into a particle that no longer needs it is a push from
+     * nowhere, which the solve must then undo) */
+    if (s->dfsph_warm) {
+        density_rate(s, kap);
+#pragma omp parallel for schedule(static)
+        for (int i = 0; i < n; i++) {
+            double e = divergence ? kap[i] : P->rho[i] + dt * kap[i] - rho0;
+            if (divergence) {
+                double nb = P->nnb[i] + s->lattice_neighbours * P->rho_wall[i] / rho0;
+                e = nb < sparse ? 0.0 : e;
+            }
+            sum[i] = e > 0 && sum[i] > 0 ? 0.5 * sum[i] : 0.0;
+        }
+        apply_kappa(s, sum, dt);
+    } else {
+        memset(sum, 0, (size_t)n * sizeof *sum);
+    }
+    double err = 0;
+    int it = 0;
+    while (it < maxit) {
+        /* the rates at the current velocities into kap (then overwritten) */
+        density_rate(s, kap);
+        double esum = 0;
+#pragma omp parallel for schedule(static) reduction(+ : esum)
+        for (int i = 0; i < n; i++) {
+            double e;
+            double nb = P->nnb[i] + s->lattice_neighbours * P->rho_wall[i] / rho0;
+            int inner = nb >= full;
+            if (divergence) {
+                e = nb < sparse ? 0.0 : kap[i];
+                e = inner ? e : fmax(e, 0.0); /* the surface is only pushed apart */
+                kap[i] = (inner ? omega : 1.0) * e * d->alpha[i] / dt;
+                esum += fabs(e) * dt / rho0;
+            } else {
+                e = P->rho[i] + dt * kap[i] - rho0; /* predicted density error */
+                e = inner ? e : fmax(e, 0.0);
+                kap[i] = (inner ? omega : 1.0) * e * d->alpha[i] / (dt * dt);
+                esum += fabs(e) / rho0;
+            }
+        }
+        err = n ? esum / n : 0;
+        if (err <= eta && (divergence || it >= 1))
+            break;
+        double vb = 0, va = 0, kk = 0, ax0 = 0;
+        for (int i = 0; i < n; i++) vb += P->vy[i], kk += kap[i];
+        apply_kappa(s, kap, dt);
+        for (int i = 0; i < n; i++) va += P->vy[i], ax0 += fabs(P->ay[i]);
+        if (getenv("DFSPH_DEBUG") && it < 5)
+            fprintf(stderr, "solve div=%d it=%d err=%g mean vy %g -> %g, sum kap %g, sum|dv| %g\n", divergence, it, err, vb / n, va / n, kk, ax0);
+#pragma omp parallel for schedule(static)
+        for (int i = 0; i < n; i++)
+            sum[i] += kap[i];
+        it++;
+    }
+    if (getenv("DFSPH_DEBUG")) {
+        double v = 0; for (int i = 0; i < n; i++) v += P->vy[i];
+        fprintf(stderr, "solve div=%d done it=%d err=%g mean vy %g\n", divergence, it, err, v / n);
+    }
+    *final = err;
+    return it;
+}
+
+int sph_dfsph_step(struct sph *s, double dt, char *err, size_t cap)
+{
+    struct sph_particles *P = &s->P;
+    struct sph_dfsph *d = &s->dfsph;
+    double t0 = util_now();
+    if (sph_neighbours_build(s) || reserve(d, P->cap)) {
+        snprintf(err, cap, "out of memory building the grid");
+        return -2;
+    }
+    double t1 = util_now();
+    sph_density_pass(s);
+    factors(s);
+    /* the divergence-free solve on the velocities the last step left */
+    d->divergence_iterations = solve(s, dt, 1, &d->divergence_error);
+    double t2 = util_now();
+    /* non-pressure accelerations: the force pass with the pressure off */
+    const int n = P->n;
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; i++) {
+        P->p[i] = 0;
+        s->spare[i] = 1.0 / P->rho[i];
+    }
+    sph_force_pass(s);
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; i++) {
+        P->vx[i] += dt * P->ax[i];
+        P->vy[i] += dt * P->ay[i];
+        P->vz[i] += dt * P->az[i];
+    }
+    double t3 = util_now();
+    d->density_iterations = solve(s, dt, 0, &d->density_error);
+    /* the pressure, for the outputs: p_i = kappa_i rho_i^2 (this step's sum) */
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; i++) {
+        P->p[i] = d->kappa[i] * P->rho[i] * P->rho[i];
+        P->x[i] += dt * P->vx[i];
+        P->y[i] += dt * P->vy[i];
+        P->z[i] += dt * P->vz[i];
+    }
+    double t4 = util_now();
+    s->t += dt;
+    s->steps++;
+    s->dt_last = dt;
+    int rc = sph_check_stability(s, dt, err, cap);
+    int stuck = d->density_iterations >= s->prm.max_iterations &&
+                d->density_error > s->prm.max_density_error;
+    d->unconverged_steps = stuck ? d->unconverged_steps + 1 : 0;
+    if (!rc && d->unconverged_steps >= SPH_DFSPH_UNCONVERGED_STEPS) {
+        snprintf(err, cap,
+                 "the pressure solve did not converge at t = %.6g s, step %ld: mean density "
+                 "error %.3g (fluid.max_density_error = %g) after %d iterations "
+                 "(fluid.max_iterations) in %d steps in a row; try a smaller fluid.cfl or more "
+                 "fluid.max_iterations",
+                 s->t, s->steps, d->density_error, s->prm.max_density_error,
+                 s->prm.max_iterations, d->unconverged_steps);
+        rc = -1;
+    }
+    sph_collide(s);
+    sph_sinks(s);
+    double t5 = util_now();
+    s->phase_seconds[PH_GRID] += t1 - t0;
+    s->phase_seconds[PH_DENSITY] += t2 - t1;
+    s->phase_seconds[PH_FORCES] += t3 - t2 + t4 - t3;
+    s->phase_seconds[PH_COLLIDE] += t5 - t4;
+    return rc;
+}
