@@ -286,7 +286,7 @@ static int solve(struct sph *s, double dt, int divergence, double *final)
         for (int i = 0; i < n; i++) {
             double e;
             double nb = P->nnb[i] + s->lattice_neighbours * P->rho_wall[i] / rho0;
-            int inner = nb >= full;
+            int inner = nb >= full && !getenv("DFSPH_CLAMP");
             if (divergence) {
                 e = nb < sparse ? 0.0 : kap[i];
                 e = inner ? e : fmax(e, 0.0); /* the surface is only pushed apart */
@@ -344,11 +344,12 @@ int sph_dfsph_step(struct sph *s, double dt, char *err, size_t cap)
         s->spare[i] = 1.0 / P->rho[i];
     }
     sph_force_pass(s);
+    const int xs = s->prm.xsph > 0;
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < n; i++) {
-        P->vx[i] += dt * P->ax[i];
-        P->vy[i] += dt * P->ay[i];
-        P->vz[i] += dt * P->az[i];
+        P->vx[i] += dt * P->ax[i] + (xs ? s->xs[0][i] : 0.0);
+        P->vy[i] += dt * P->ay[i] + (xs ? s->xs[1][i] : 0.0);
+        P->vz[i] += dt * P->az[i] + (xs ? s->xs[2][i] : 0.0);
     }
     double t3 = util_now();
     d->density_iterations = solve(s, dt, 0, &d->density_error);
