@@ -877,6 +877,9 @@ static void pressure_pass(struct sph *s)
     const int n = P->n;
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < n; i++) {
+        s->spare[i] = 1.0 / P->rho[i];
+        if (q->solver == SPH_DFSPH) /* p is the pressure solve's, not a state's */
+            continue;
         double p;
         if (q->eos == EOS_GAS) {
             p = q->k * (P->rho[i] - q->rho0);
@@ -888,7 +891,6 @@ static void pressure_pass(struct sph *s)
         if (q->clamp_negative && p < 0)
             p = 0;
         P->p[i] = p;
-        s->spare[i] = 1.0 / P->rho[i];
     }
 }
 
@@ -1170,13 +1172,21 @@ void sph_sinks(struct sph *s)
     P->n = w;
 }
 
+double sph_dfsph_dt_max(const struct sph_params *q)
+{
+    double g = sqrt(q->g[0] * q->g[0] + q->g[1] * q->g[1] + q->g[2] * q->g[2]);
+    double t = g > 0 ? SPH_DFSPH_DT_GRAVITY * sqrt(q->spacing / g) : SPH_DFSPH_DT_MAX;
+    return fmin(t, SPH_DFSPH_DT_MAX);
+}
+
 double sph_dt_limits(const struct sph *s, double *cfl_limit, double *force_limit,
                      double *visc_limit)
 {
     const struct sph_params *q = &s->prm;
     double h = q->h;
     if (q->solver == SPH_DFSPH) /* incompressible: the particle speed, capped */
-        *cfl_limit = fmin(SPH_DFSPH_DT_MAX, s->v_max > 0 ? q->cfl * h / s->v_max : HUGE_VAL);
+        *cfl_limit = fmin(sph_dfsph_dt_max(q), s->v_max > 0 ? q->cfl * q->spacing / s->v_max
+                                                            : HUGE_VAL);
     else
         *cfl_limit = q->cfl * h / (q->c + s->v_max);
     *force_limit = s->a_max > 0 ? 0.25 * sqrt(h / s->a_max) : HUGE_VAL;

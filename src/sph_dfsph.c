@@ -51,8 +51,8 @@ static inline double grad_over_r(const struct kernel *k, double r2)
 
 void sph_dfsph_free(struct sph_dfsph *d)
 {
-    free(d->alpha), free(d->kappa), free(d->kappa_v), free(d->err);
-    d->alpha = d->kappa = d->kappa_v = d->err = NULL;
+    free(d->alpha), free(d->kappa), free(d->kappa_v), free(d->src), free(d->ap);
+    d->alpha = d->kappa = d->kappa_v = d->src = d->ap = NULL;
     d->cap = 0;
 }
 
@@ -61,8 +61,8 @@ static int reserve(struct sph_dfsph *d, int n)
     if (n <= d->cap && d->alpha)
         return 0;
     int cap = n > 1024 ? n : 1024;
-    double **a[] = {&d->alpha, &d->kappa, &d->kappa_v, &d->err};
-    for (int k = 0; k < 4; k++) {
+    double **a[] = {&d->alpha, &d->kappa, &d->kappa_v, &d->src, &d->ap};
+    for (int k = 0; k < 5; k++) {
         double *p = realloc(*a[k], (size_t)cap * sizeof *p);
         if (!p)
             return -1;
@@ -189,26 +189,26 @@ static void density_rate(struct sph *s, double *rate)
     }
 }
 
-/* v_i -= dt (sum_j m (kappa_i + kappa_j) grad W_ij + sum_b psi_b kappa_i grad W_ib). */
-static void apply_kappa(struct sph *s, const double *kappa, double dt)
+/* The pressure accelerations of the stiffnesses pr (p / rho^2) into P->ax,
+ * ay, az:  a_i = -sum_j m (pr_i + pr_j) grad W_ij - sum_b psi_b pr_i grad W_ib. */
+static void pressure_accel(struct sph *s, const double *pr)
 {
     struct sph_particles *P = &s->P;
     const struct grid *g = &s->grid;
     const struct kernel *k = &s->kern;
     const int n = P->n, dim = s->prm.dim;
     const double m = s->prm.mass;
-    double *ax = P->ax, *ay = P->ay, *az = P->az; /* scratch: the velocity changes */
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < n; i++) {
         struct nbrs f, b;
         fluid_nbrs(s, i, &f);
         boundary_nbrs(s, i, &b);
-        double fx = 0, fy = 0, fz = 0, ki = kappa[i];
+        double fx = 0, fy = 0, fz = 0, ki = pr[i];
         FOR_NBRS(f, jj, j)
         {
             if (j == i)
                 continue;
-            double kij = ki + kappa[j];
+            double kij = ki + pr[j];
             if (kij == 0)
                 continue;
             double dx, dy, dz;
@@ -223,99 +223,126 @@ static void apply_kappa(struct sph *s, const double *kappa, double dt)
                 double dx, dy, dz;
                 SEPARATION(g, 1, dim, P->x[i], P->y[i], P->z[i], s->B.x[j], s->B.y[j],
                            s->B.z[j], dx, dy, dz);
-                double gw =
-                    s->B.psi[j] * ki * grad_over_r(k, dx * dx + dy * dy + dz * dz);
+                double gw = s->B.psi[j] * ki * grad_over_r(k, dx * dx + dy * dy + dz * dz);
                 fx += gw * dx, fy += gw * dy, fz += gw * dz;
             }
-        ax[i] = -dt * fx, ay[i] = -dt * fy, az[i] = dim == 3 ? -dt * fz : 0.0;
-    }
-#pragma omp parallel for schedule(static)
-    for (int i = 0; i < n; i++) {
-        P->vx[i] += ax[i];
-        P->vy[i] += ay[i];
-        P->vz[i] += az[i];
+        P->ax[i] = -fx, P->ay[i] = -fy, P->az[i] = dim == 3 ? -fz : 0.0;
     }
 }
 
-/* One solve.  divergence: the rate is the error (target 0, scaled by dt /
- * rho0); else the predicted density rho_i + dt rate.  Returns the
- * iterations; *final the mean error reached. */
+/* The rate of density change the accelerations in P->ax, ay, az would
+ * cause: sum_j m (a_i - a_j) . grad W_ij + sum_b psi_b a_i . grad W_ib. */
+static void accel_divergence(struct sph *s, double *out)
+{
+    const struct sph_particles *P = &s->P;
+    const struct grid *g = &s->grid;
+    const struct kernel *k = &s->kern;
+    const int n = P->n, dim = s->prm.dim;
+    const double m = s->prm.mass;
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; i++) {
+        struct nbrs f, b;
+        fluid_nbrs(s, i, &f);
+        boundary_nbrs(s, i, &b);
+        double r = 0;
+        FOR_NBRS(f, jj, j)
+        {
+            if (j == i)
+                continue;
+            double dx, dy, dz;
+            SEPARATION(g, 1, dim, P->x[i], P->y[i], P->z[i], P->x[j], P->y[j], P->z[j], dx, dy,
+                       dz);
+            double gw = m * grad_over_r(k, dx * dx + dy * dy + dz * dz);
+            r += gw * ((P->ax[i] - P->ax[j]) * dx + (P->ay[i] - P->ay[j]) * dy +
+                       (dim == 3 ? (P->az[i] - P->az[j]) * dz : 0.0));
+        }
+        FOR_NBRS(b, jj, j)
+        {
+            double dx, dy, dz;
+            SEPARATION(g, 1, dim, P->x[i], P->y[i], P->z[i], s->B.x[j], s->B.y[j], s->B.z[j], dx,
+                       dy, dz);
+            double gw = s->B.psi[j] * grad_over_r(k, dx * dx + dy * dy + dz * dz);
+            r += gw * (P->ax[i] * dx + P->ay[i] * dy + (dim == 3 ? P->az[i] * dz : 0.0));
+        }
+        out[i] = r;
+    }
+}
+
+/* One solve (see the top): the stiffnesses pr_i >= 0 such that the pressure
+ * accelerations, applied for dt, remove the predicted compression (density
+ * solve) or the compressing part of the divergence (divergence solve).
+ * Returns the iterations; *final the mean compression left, as a fraction
+ * of rho0 (divergence: times dt). */
 static int solve(struct sph *s, double dt, int divergence, double *final)
 {
     struct sph_dfsph *d = &s->dfsph;
-    const struct sph_particles *P = &s->P;
+    struct sph_particles *P = &s->P;
     const int n = P->n, maxit = s->prm.max_iterations;
     const double rho0 = s->prm.rho0;
     const double eta = divergence ? s->prm.max_divergence_error : s->prm.max_density_error;
-    double *sum = divergence ? d->kappa_v : d->kappa, *kap = d->err;
-    /* a particle with fewer than half a lattice's neighbours (spray, the
-     * free surface) is left to the density solve in the divergence one */
+    /* pr in p / rho^2, kept between steps as it is: the pressure that holds
+     * a column up does not depend on dt (storing pr dt^2, as SPlisHSPlasH
+     * does, scales it by (dt_old / dt_new)^2 when dt changes: a step
+     * shortened to land on a frame time then started at 7x the hydrostatic
+     * pressure and the column blew up) */
+    double *pr = divergence ? d->kappa_v : d->kappa, *src = d->src, *ap = d->ap;
+    const double tk = divergence ? dt : dt * dt;
+    /* fewer neighbours than this (fluid plus the walls' share): spray, the
+     * free surface's edge; the divergence solve leaves them alone */
     const double sparse = 0.5 * s->lattice_neighbours;
-    /* inside the fluid (a full kernel: fluid plus the walls' share) the
-     * error is two-sided, p may go below the surface's 0: clamping there as
-     * at the free surface splits a lattice into two sublattices that the
-     * SPH gradient cannot tell apart (rows alternately stopped and falling) */
-    const double full = 0.9 * s->lattice_neighbours;
-    const double omega = getenv("DFSPH_OMEGA") ? atof(getenv("DFSPH_OMEGA")) : 0.5;
-    /* warm start (sec. 4.3): half the previous step's stiffness, only where
-     * the particle is compressed now (as SPlisHSPlasH does: a stiffness
-     * carried into a particle that no longer needs it is a push from
-     * nowhere, which the solve must then undo) */
-    if (s->dfsph_warm) {
-        density_rate(s, kap);
+    density_rate(s, src);
 #pragma omp parallel for schedule(static)
-        for (int i = 0; i < n; i++) {
-            double e = divergence ? kap[i] : P->rho[i] + dt * kap[i] - rho0;
-            if (divergence) {
-                double nb = P->nnb[i] + s->lattice_neighbours * P->rho_wall[i] / rho0;
-                e = nb < sparse ? 0.0 : e;
-            }
-            sum[i] = e > 0 && sum[i] > 0 ? 0.5 * sum[i] : 0.0;
+    for (int i = 0; i < n; i++) {
+        double e; /* compression predicted without pressure (rate or density) */
+        if (divergence) {
+            double nb = P->nnb[i] + s->lattice_neighbours * P->rho_wall[i] / rho0;
+            e = nb < sparse ? 0.0 : fmax(src[i], 0.0);
+            src[i] = -e;
+        } else {
+            e = P->rho[i] + dt * src[i] - rho0;
+            src[i] = -e;
         }
-        apply_kappa(s, sum, dt);
-    } else {
-        memset(sum, 0, (size_t)n * sizeof *sum);
+        /* warm start (sec. 4.3): half the last step's stiffness where the
+         * particle is compressed now (as SPlisHSPlasH); without it, the
+         * Jacobi guess */
+        if (e <= 0)
+            pr[i] = 0.0;
+        else
+            pr[i] = s->dfsph_warm ? 0.5 * pr[i] : e * d->alpha[i] / tk;
     }
     double err = 0;
     int it = 0;
+    const int min_it = divergence ? 1 : 2;
     while (it < maxit) {
-        /* the rates at the current velocities into kap (then overwritten) */
-        density_rate(s, kap);
+        pressure_accel(s, pr);
+        accel_divergence(s, ap);
         double esum = 0;
 #pragma omp parallel for schedule(static) reduction(+ : esum)
         for (int i = 0; i < n; i++) {
-            double e;
-            double nb = P->nnb[i] + s->lattice_neighbours * P->rho_wall[i] / rho0;
-            int inner = nb >= full && !getenv("DFSPH_CLAMP");
-            if (divergence) {
-                e = nb < sparse ? 0.0 : kap[i];
-                e = inner ? e : fmax(e, 0.0); /* the surface is only pushed apart */
-                kap[i] = (inner ? omega : 1.0) * e * d->alpha[i] / dt;
-                esum += fabs(e) * dt / rho0;
-            } else {
-                e = P->rho[i] + dt * kap[i] - rho0; /* predicted density error */
-                e = inner ? e : fmax(e, 0.0);
-                kap[i] = (inner ? omega : 1.0) * e * d->alpha[i] / (dt * dt);
-                esum += fabs(e) / rho0;
+            /* residual: the compression left (< 0) or the expansion (> 0) */
+            double r = src[i] - tk * ap[i];
+            if (divergence && src[i] == 0) {
+                double nb = P->nnb[i] + s->lattice_neighbours * P->rho_wall[i] / rho0;
+                r = nb < sparse ? 0.0 : r;
             }
+            /* relaxed Jacobi (omega = 1/2), projected onto pr >= 0: a free
+             * surface is never pulled together */
+            pr[i] = fmax(pr[i] - 0.5 * r * d->alpha[i] / tk, 0.0);
+            esum += fmax(-r, 0.0);
         }
-        err = n ? esum / n : 0;
-        if (err <= eta && (divergence || it >= 1))
-            break;
-        double vb = 0, va = 0, kk = 0, ax0 = 0;
-        for (int i = 0; i < n; i++) vb += P->vy[i], kk += kap[i];
-        apply_kappa(s, kap, dt);
-        for (int i = 0; i < n; i++) va += P->vy[i], ax0 += fabs(P->ay[i]);
-        if (getenv("DFSPH_DEBUG") && it < 5)
-            fprintf(stderr, "solve div=%d it=%d err=%g mean vy %g -> %g, sum kap %g, sum|dv| %g\n", divergence, it, err, vb / n, va / n, kk, ax0);
-#pragma omp parallel for schedule(static)
-        for (int i = 0; i < n; i++)
-            sum[i] += kap[i];
         it++;
+        err = n ? esum / n / rho0 : 0.0;
+        if (divergence)
+            err *= dt;
+        if (err <= eta && it >= min_it)
+            break;
     }
-    if (getenv("DFSPH_DEBUG")) {
-        double v = 0; for (int i = 0; i < n; i++) v += P->vy[i];
-        fprintf(stderr, "solve div=%d done it=%d err=%g mean vy %g\n", divergence, it, err, v / n);
+    pressure_accel(s, pr);
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; i++) {
+        P->vx[i] += dt * P->ax[i];
+        P->vy[i] += dt * P->ay[i];
+        P->vz[i] += dt * P->az[i];
     }
     *final = err;
     return it;
@@ -353,7 +380,7 @@ int sph_dfsph_step(struct sph *s, double dt, char *err, size_t cap)
     }
     double t3 = util_now();
     d->density_iterations = solve(s, dt, 0, &d->density_error);
-    /* the pressure, for the outputs: p_i = kappa_i rho_i^2 (this step's sum) */
+    /* the pressure, for the outputs: p_i = pr_i rho_i^2 */
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < n; i++) {
         P->p[i] = d->kappa[i] * P->rho[i] * P->rho[i];

@@ -112,7 +112,8 @@ static double corner_error(const struct sph *s, const struct collider *box, doub
         if (faces < 2)
             continue;
         double p = s->prm.rho0 * fabs(s->prm.g[1]) * (box->lo[1] + H - x[1]);
-        double rho_hyd = s->prm.eos == EOS_GAS
+        double rho_hyd = s->prm.solver == SPH_DFSPH ? s->prm.rho0 /* incompressible */
+                         : s->prm.eos == EOS_GAS
                              ? s->prm.rho0 + p / s->prm.k
                              : s->prm.rho0 * pow(1 + p / s->prm.tait_B, 1 / SPH_TAIT_GAMMA);
         sum[mask] += P->rho[i] / rho_hyd;

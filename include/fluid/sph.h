@@ -88,9 +88,10 @@ struct sph_params {
 /* DFSPH's per-particle state and per-step statistics (sph_dfsph.c). */
 struct sph_dfsph {
     double *alpha;   /* 1 / (|sum m grad W|^2 + sum |m grad W|^2), per density pass */
-    double *kappa;   /* m^5/(kg s^2): the constant-density solve's sum, warm start */
-    double *kappa_v; /* the divergence solve's sum, warm start */
-    double *err;     /* scratch: per-particle error of the current iteration */
+    double *kappa;   /* p / rho^2 of the density solve (its warm start) */
+    double *kappa_v; /* p / rho^2 of the divergence solve */
+    double *src;     /* scratch: the solve's source term */
+    double *ap;      /* scratch: the density rate of the pressure accelerations */
     int cap;
     int density_iterations, divergence_iterations; /* of the last step */
     double density_error, divergence_error;        /* final, of the last step */
@@ -103,7 +104,12 @@ struct sph_dfsph {
 /* boundary = particles: the collision guard acts within this many spacings
  * of a surface (implicit walls: half a spacing, the particle radius) */
 #define SPH_GUARD_FRACTION 0.25
-/* dfsph with dt = auto: the CFL step is capped at this (s) */
+/* dfsph with dt = auto: the CFL step (cfl spacing / v_max) is capped at
+ * SPH_DFSPH_DT_GRAVITY sqrt(spacing / |g|) and at SPH_DFSPH_DT_MAX (s).  The
+ * Jacobi solve needs iterations growing as dt^2 (measured on a 0.4 m column
+ * at 1 cm: 10 at 1 ms, 40 at 2 ms, 85 at 3 ms, > 100 and chaos at 5 ms); the
+ * gravity cap, 2.6 ms at 1 cm, keeps a still column near 50. */
+#define SPH_DFSPH_DT_GRAVITY 0.08
 #define SPH_DFSPH_DT_MAX 0.005
 /* dfsph: this many consecutive unconverged steps stop the run */
 #define SPH_DFSPH_UNCONVERGED_STEPS 5
@@ -196,6 +202,8 @@ double sph_dt_limits(const struct sph *s, double *cfl_limit, double *force_limit
 /* One step of dt.  0 ok; -1 unstable (err names time, step, particle,
  * quantity and a hint); -2 out of memory. */
 int sph_step(struct sph *s, double dt, char *err, size_t cap);
+/* dfsph: the largest step dt = auto takes (see SPH_DFSPH_DT_GRAVITY). */
+double sph_dfsph_dt_max(const struct sph_params *q);
 /* Steps (adaptive or fixed dt) until t reaches t_end exactly; 0 ok,
  * SPH_STOPPED when should_stop asked, < 0 as sph_step. */
 int sph_advance(struct sph *s, double t_end, char *err, size_t cap);
