@@ -423,7 +423,7 @@ static const char *const solver_names[] = {"mueller", "dfsph", NULL};
 /* index = bit mask of the axes (x 1, y 2, z 4) */
 static const char *const axes_names[] = {"none", "x", "y", "x y", "z", "x z", "y z", "x y z", NULL};
 static const char *const verify_names[] = {"none", "hydrostatic", "still_water", "poiseuille",
-                                           "taylor_green", NULL};
+                                           "taylor_green", "dam_break", NULL};
 
 #define INF HUGE_VAL
 #define S_(f) offsetof(struct scene_common, f)

@@ -1444,6 +1444,20 @@ int sph_save(const struct sph *s, struct ckpt *c)
         ckpt_put(c, iv[a], n * sizeof(int));
     for (int k = 0; k < 3 && s->prm.xsph > 0; k++)
         ckpt_put(c, s->xs[k], n * sizeof(double));
+    if (s->prm.solver == SPH_DFSPH) { /* the warm start and the solves' last figures */
+        const struct sph_dfsph *df = &s->dfsph;
+        int have = df->kappa != NULL;
+        CKPT_PUT(c, have);
+        CKPT_PUT(c, df->density_iterations);
+        CKPT_PUT(c, df->divergence_iterations);
+        CKPT_PUT(c, df->density_error);
+        CKPT_PUT(c, df->divergence_error);
+        CKPT_PUT(c, df->unconverged_steps);
+        if (have) {
+            ckpt_put(c, df->kappa, n * sizeof(double));
+            ckpt_put(c, df->kappa_v, n * sizeof(double));
+        }
+    }
     return c->bad ? -1 : 0;
 }
 
@@ -1480,6 +1494,22 @@ int sph_load(struct sph *s, struct ckpt *c)
         ckpt_get(c, iv[a], (size_t)n * sizeof(int));
     for (int k = 0; k < 3 && s->prm.xsph > 0; k++)
         ckpt_get(c, s->xs[k], (size_t)n * sizeof(double));
+    if (s->prm.solver == SPH_DFSPH) {
+        struct sph_dfsph *df = &s->dfsph;
+        int have = 0;
+        CKPT_GET(c, have);
+        CKPT_GET(c, df->density_iterations);
+        CKPT_GET(c, df->divergence_iterations);
+        CKPT_GET(c, df->density_error);
+        CKPT_GET(c, df->divergence_error);
+        CKPT_GET(c, df->unconverged_steps);
+        if (!c->bad && have) {
+            if (sph_dfsph_reserve(df, P->cap))
+                return -1;
+            ckpt_get(c, df->kappa, (size_t)n * sizeof(double));
+            ckpt_get(c, df->kappa_v, (size_t)n * sizeof(double));
+        }
+    }
     s->boundary_dirty = 1;
     return c->bad ? -1 : 0;
 }

@@ -15,16 +15,26 @@
  *      t + dt is rho0 (sec. 4.1, warm started)
  *   -> x += dt v.
  *
- * Both solves are the same relaxation (Jacobi: every stiffness first, then
- * every velocity): per particle, with the stiffness kappa_i = p_i / rho_i^2,
- *   v_i -= dt sum_j m (kappa_i + kappa_j) grad W_ij + dt sum_b psi_b kappa_i grad W_ib
- * changes rho_i's rate by -dt kappa_i / alpha_i, where
+ * Both solves find stiffnesses pr_i = p_i / rho_i^2 >= 0 whose pressure
+ * accelerations
+ *   a_i = -sum_j m (pr_i + pr_j) grad W_ij - sum_b psi_b pr_i grad W_ib
+ * (the boundary particles of Akinci et al. 2012 in the second sum) change
+ * the density, over dt, by what the solve removes: dt^2 A(pr)_i = rho0 -
+ * rho*_i (density; rho*_i the density predicted from the velocities) or
+ * dt A(pr)_i = -max(D rho_i / Dt, 0) (divergence), where A(pr)_i = sum_j m
+ * (a_i - a_j) . grad W_ij + sum_b psi_b a_i . grad W_ib.  The diagonal of A
+ * is -1 / alpha_i, with
  *   1 / alpha_i = |sum_j m grad W_ij + sum_b psi_b grad W_ib|^2 + sum_j |m grad W_ij|^2
- * (eq. 8 with the boundary particles of Akinci et al. 2012 in the first sum).
- * So kappa_i = (rho*_i - rho0) alpha_i / dt^2 removes the predicted
- * compression (eq. 9) and kappa_i = (D rho_i / Dt) alpha_i / dt the
- * divergence (eq. 11).  Only compression is corrected (kappa >= 0): a free
- * surface is not pulled together.
+ * (the paper's eq. 8), so a Jacobi sweep is
+ *   pr_i <- max(0, pr_i - omega r_i alpha_i / dt^k),   r_i = source_i - dt^k A(pr)_i,
+ * with omega = 1/2: the paper's per-particle kappa_i = (rho*_i - rho0)
+ * alpha_i / dt^2 (eq. 9) is its first sweep.  This is the form SPlisHSPlasH
+ * uses today (a projected Jacobi, as in IISPH), not the paper's sum of
+ * clamped increments: measured here, the clamped increments never lower a
+ * stiffness that overshoots, and a 0.4 m column at rest kept 1 J/m of
+ * kinetic energy.  Only compression is corrected (pr >= 0): a free surface
+ * is never pulled together.  The velocities change once, by dt a(pr), after
+ * the last sweep.
  *
  * Kernels: the density and the solves use the cubic spline (kernels.h), the
  * solves its gradient: the velocity change then changes the density that
@@ -56,7 +66,7 @@ void sph_dfsph_free(struct sph_dfsph *d)
     d->cap = 0;
 }
 
-static int reserve(struct sph_dfsph *d, int n)
+int sph_dfsph_reserve(struct sph_dfsph *d, int n)
 {
     if (n <= d->cap && d->alpha)
         return 0;
@@ -353,7 +363,7 @@ int sph_dfsph_step(struct sph *s, double dt, char *err, size_t cap)
     struct sph_particles *P = &s->P;
     struct sph_dfsph *d = &s->dfsph;
     double t0 = util_now();
-    if (sph_neighbours_build(s) || reserve(d, P->cap)) {
+    if (sph_neighbours_build(s) || sph_dfsph_reserve(d, P->cap)) {
         snprintf(err, cap, "out of memory building the grid");
         return -2;
     }
@@ -371,22 +381,23 @@ int sph_dfsph_step(struct sph *s, double dt, char *err, size_t cap)
         s->spare[i] = 1.0 / P->rho[i];
     }
     sph_force_pass(s);
-    const int xs = s->prm.xsph > 0;
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < n; i++) {
-        P->vx[i] += dt * P->ax[i] + (xs ? s->xs[0][i] : 0.0);
-        P->vy[i] += dt * P->ay[i] + (xs ? s->xs[1][i] : 0.0);
-        P->vz[i] += dt * P->az[i] + (xs ? s->xs[2][i] : 0.0);
+        P->vx[i] += dt * P->ax[i];
+        P->vy[i] += dt * P->ay[i];
+        P->vz[i] += dt * P->az[i];
     }
     double t3 = util_now();
     d->density_iterations = solve(s, dt, 0, &d->density_error);
-    /* the pressure, for the outputs: p_i = pr_i rho_i^2 */
+    /* the pressure, for the outputs: p_i = pr_i rho_i^2; positions move
+     * with v plus the XSPH correction of the force pass (as in mueller) */
+    const int xs = s->prm.xsph > 0;
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < n; i++) {
         P->p[i] = d->kappa[i] * P->rho[i] * P->rho[i];
-        P->x[i] += dt * P->vx[i];
-        P->y[i] += dt * P->vy[i];
-        P->z[i] += dt * P->vz[i];
+        P->x[i] += dt * (P->vx[i] + (xs ? s->xs[0][i] : 0.0));
+        P->y[i] += dt * (P->vy[i] + (xs ? s->xs[1][i] : 0.0));
+        P->z[i] += dt * (P->vz[i] + (xs ? s->xs[2][i] : 0.0));
     }
     double t4 = util_now();
     s->t += dt;

@@ -67,5 +67,6 @@ int sph_check_stability(struct sph *s, double dt, char *err, size_t cap);
 /* DFSPH's step (sph_dfsph.c). */
 int sph_dfsph_step(struct sph *s, double dt, char *err, size_t cap);
 void sph_dfsph_free(struct sph_dfsph *d);
+int sph_dfsph_reserve(struct sph_dfsph *d, int n); /* room for n particles; -1 on OOM */
 
 #endif

@@ -19,6 +19,7 @@
 #include <string.h>
 
 #include "fluid/checkpoint.h"
+#include "fluid/dambreak.h"
 #include "fluid/film.h"
 #include "fluid/overlay.h"
 #include "fluid/plot.h"
@@ -251,6 +252,10 @@ struct sph_scene {
     int dfsph_samples;
     struct sph_tank tank; /* the orifice comparison (tank.present) */
     double t_front_far;   /* s, first time the front is within 2% of its furthest */
+    /* [verify] case = dam_break: the front's mean relative error against
+     * the experiments (dambreak.h); NAN otherwise */
+    double front_err[3]; /* Koshizuka-Oka, Martin-Moyce, Martin-Moyce shifted */
+    int front_used[3];
     struct sph_film *film;
     struct vtk_series *vtk;
     char vtk_dir[600];
@@ -420,6 +425,29 @@ static void sph_scene_finalize(void *self, struct record_series *ts)
             }
     }
     sph_tank_finalize(&ss->tank, ts, C_T, C_TANK_VOLUME, C_Q, C_LEVEL, ss->sc->scene.fps);
+    for (int k = 0; k < 3; k++)
+        ss->front_err[k] = NAN, ss->front_used[k] = 0;
+    struct dambreak_geometry geo;
+    char e[256];
+    if (ss->sc->verify.kind == VERIFY_DAM_BREAK && ts->rows > 1 &&
+        dambreak_geometry(ss->sc, &geo, e, sizeof e) == 0) {
+        int n = ts->rows;
+        double *t = fluid_alloc((size_t)n, sizeof *t, "front"),
+               *x = fluid_alloc((size_t)n, sizeof *x, "front");
+        if (t && x) {
+            for (int r = 0; r < n; r++)
+                t[r] = record_series_get(ts, r, C_T), x[r] = record_series_get(ts, r, C_FRONT);
+            const int which[3] = {DAMBREAK_KOSHIZUKA_OKA, DAMBREAK_MARTIN_MOYCE,
+                                  DAMBREAK_MARTIN_MOYCE};
+            for (int k = 0; k < 3; k++)
+                ss->front_err[k] =
+                    dambreak_front_error(which[k], t, x, n, geo.x0, geo.L, geo.g,
+                                         k == 2 ? DAMBREAK_MM_LEAD : 0.0, geo.z_max,
+                                         &ss->front_used[k]);
+        }
+        free(t);
+        free(x);
+    }
 }
 
 static void sph_scene_summary(void *self, cJSON *root)
@@ -446,6 +474,11 @@ static void sph_scene_summary(void *self, cJSON *root)
     record_json_add(root, "density_error_mean",
                     ss->nsamples_taken ? ss->derr_mean_sum / ss->nsamples_taken : NAN);
     record_json_add(root, "t_front_far", ss->t_front_far);
+    if (ss->sc->verify.kind == VERIFY_DAM_BREAK) {
+        record_json_add(root, "front_error_koshizuka_oka", ss->front_err[0]);
+        record_json_add(root, "front_error_martin_moyce", ss->front_err[1]);
+        record_json_add(root, "front_error_martin_moyce_shifted", ss->front_err[2]);
+    }
     /* m: the smallest fluid-fluid distance any density pass saw */
     record_json_add(root, "min_pair_distance", s->min_pair_distance);
     record_json_add(root, "boundary_particles", s->B.n);
@@ -499,6 +532,57 @@ static int plot_columns(const struct record_series *ts, int cy, const char *titl
     return rc;
 }
 
+/* The front against the experiments (dambreak.h), in the scene's metres and
+ * seconds: x = x0 + Z L at t = T / sqrt(2 g / L); Martin and Moyce also
+ * shifted by their gate-opening lead. */
+static int plot_front_vs_experiments(const struct sph_scene *ss, const struct record_series *ts,
+                                     const char *title, const char *path)
+{
+    struct dambreak_geometry geo;
+    char e[256];
+    if (dambreak_geometry(ss->sc, &geo, e, sizeof e))
+        return plot_columns(ts, C_FRONT, title, "front x (m)", path, -1, NULL, NULL);
+    int n = ts->rows, rc = -1;
+    double *x = fluid_alloc((size_t)n, sizeof *x, "plot");
+    double *y = fluid_alloc((size_t)n, sizeof *y, "plot");
+    double ex[3][32], ey[3][32];
+    int en[3] = {0, 0, 0};
+    double scale = sqrt(2 * geo.g / geo.L), tend = n ? record_series_get(ts, n - 1, C_T) : 0;
+    for (int k = 0; k < 3; k++) {
+        const double *T, *Z;
+        int m = dambreak_points(k == 0 ? DAMBREAK_KOSHIZUKA_OKA : DAMBREAK_MARTIN_MOYCE, &T, &Z);
+        for (int j = 0; j < m && en[k] < 32; j++) {
+            double t = (T[j] - (k == 2 ? DAMBREAK_MM_LEAD : 0.0)) / scale;
+            if (Z[j] > geo.z_max / 0.95 || t > tend)
+                continue;
+            ex[k][en[k]] = t, ey[k][en[k]] = geo.x0 + Z[j] * geo.L;
+            en[k]++;
+        }
+    }
+    if (x && y) {
+        for (int i = 0; i < n; i++)
+            x[i] = record_series_get(ts, i, C_T), y[i] = record_series_get(ts, i, C_FRONT);
+        char l0[96], l1[96], l2[96], l3[96];
+        snprintf(l0, sizeof l0, "fluid (%s)", ss->s->prm.solver == SPH_DFSPH ? "dfsph" : "mueller");
+        snprintf(l1, sizeof l1, "%s, mean error %.1f%%", dambreak_name(0), 100 * ss->front_err[0]);
+        snprintf(l2, sizeof l2, "%s, %.1f%%", dambreak_name(1), 100 * ss->front_err[1]);
+        snprintf(l3, sizeof l3, "Martin and Moyce shifted by their gate lead, %.1f%%",
+                 100 * ss->front_err[2]);
+        struct plot_series s[4] = {
+            {x, y, n, l0, {0.0, 0.447, 0.698}, 0, 2.5},
+            {ex[0], ey[0], en[0], l1, {0.835, 0.369, 0.0}, 1, 2},
+            {ex[1], ey[1], en[1], l2, {0.0, 0.62, 0.451}, 1, 2},
+            {ex[2], ey[2], en[2], l3, {0.8, 0.475, 0.655}, 1, 1.5},
+        };
+        struct plot_spec p = {title, "t (s)", "front x (m)", s, 4, 0, x[n - 1], NAN, NAN,
+                              0, 0, 0, 0};
+        rc = plot_write_png(&p, 1000, 620, path);
+    }
+    free(x);
+    free(y);
+    return rc;
+}
+
 static int sph_scene_plots(void *self, const struct record_series *ts, const char *dir)
 {
     struct sph_scene *ss = self;
@@ -507,7 +591,9 @@ static int sph_scene_plots(void *self, const struct record_series *ts, const cha
     int rc = 0;
     snprintf(path, sizeof path, "%s/front.png", dir);
     snprintf(title, sizeof title, "%s: front position (largest x of the fluid)", name);
-    rc |= plot_columns(ts, C_FRONT, title, "front x (m)", path, -1, NULL, NULL);
+    rc |= ss->sc->verify.kind == VERIFY_DAM_BREAK
+              ? plot_front_vs_experiments(ss, ts, title, path)
+              : plot_columns(ts, C_FRONT, title, "front x (m)", path, -1, NULL, NULL);
     snprintf(path, sizeof path, "%s/energy.png", dir);
     snprintf(title, sizeof title, "%s: kinetic energy", name);
     rc |= plot_columns(ts, C_KE, title, ss->s->prm.dim == 3 ? "E (J)" : "E (J/m)", path, -1,

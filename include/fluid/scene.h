@@ -145,7 +145,7 @@ struct scene_output {
 };
 
 enum scene_verify_case { VERIFY_NONE, VERIFY_HYDROSTATIC, VERIFY_STILL_WATER, VERIFY_POISEUILLE,
-                         VERIFY_TAYLOR_GREEN };
+                         VERIFY_TAYLOR_GREEN, VERIFY_DAM_BREAK };
 
 /* [verify]: the known answer of a verification scene */
 struct scene_verify {
