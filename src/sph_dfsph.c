@@ -61,8 +61,8 @@ static inline double grad_over_r(const struct kernel *k, double r2)
 
 void sph_dfsph_free(struct sph_dfsph *d)
 {
-    free(d->alpha), free(d->kappa), free(d->kappa_v), free(d->src), free(d->ap);
-    d->alpha = d->kappa = d->kappa_v = d->src = d->ap = NULL;
+    free(d->alpha), free(d->kappa), free(d->kappa_v), free(d->src), free(d->ap), free(d->res);
+    d->alpha = d->kappa = d->kappa_v = d->src = d->ap = d->res = NULL;
     d->cap = 0;
 }
 
@@ -71,8 +71,8 @@ int sph_dfsph_reserve(struct sph_dfsph *d, int n)
     if (n <= d->cap && d->alpha)
         return 0;
     int cap = n > 1024 ? n : 1024;
-    double **a[] = {&d->alpha, &d->kappa, &d->kappa_v, &d->src, &d->ap};
-    for (int k = 0; k < 5; k++) {
+    double **a[] = {&d->alpha, &d->kappa, &d->kappa_v, &d->src, &d->ap, &d->res};
+    for (int k = 0; k < 6; k++) {
         double *p = realloc(*a[k], (size_t)cap * sizeof *p);
         if (!p)
             return -1;
@@ -295,7 +295,7 @@ static int solve(struct sph *s, double dt, int divergence, double *final)
      * does, scales it by (dt_old / dt_new)^2 when dt changes: a step
      * shortened to land on a frame time then started at 7x the hydrostatic
      * pressure and the column blew up) */
-    double *pr = divergence ? d->kappa_v : d->kappa, *src = d->src, *ap = d->ap;
+    double *pr = divergence ? d->kappa_v : d->kappa, *src = d->src, *ap = d->ap, *res = d->res;
     const double tk = divergence ? dt : dt * dt;
     /* fewer neighbours than this (fluid plus the walls' share): spray, the
      * free surface's edge; the divergence solve leaves them alone */
@@ -326,8 +326,7 @@ static int solve(struct sph *s, double dt, int divergence, double *final)
     while (it < maxit) {
         pressure_accel(s, pr);
         accel_divergence(s, ap);
-        double esum = 0;
-#pragma omp parallel for schedule(static) reduction(+ : esum)
+#pragma omp parallel for schedule(static)
         for (int i = 0; i < n; i++) {
             /* residual: the compression left (< 0) or the expansion (> 0) */
             double r = src[i] - tk * ap[i];
@@ -338,8 +337,13 @@ static int solve(struct sph *s, double dt, int divergence, double *final)
             /* relaxed Jacobi (omega = 1/2), projected onto pr >= 0: a free
              * surface is never pulled together */
             pr[i] = fmax(pr[i] - 0.5 * r * d->alpha[i] / tk, 0.0);
-            esum += fmax(-r, 0.0);
+            res[i] = fmax(-r, 0.0);
         }
+        /* summed in particle order, not by an OpenMP reduction: the
+         * iteration count, and so the run, does not depend on the threads */
+        double esum = 0;
+        for (int i = 0; i < n; i++)
+            esum += res[i];
         it++;
         err = n ? esum / n / rho0 : 0.0;
         if (divergence)

@@ -92,6 +92,7 @@ struct sph_dfsph {
     double *kappa_v; /* p / rho^2 of the divergence solve */
     double *src;     /* scratch: the solve's source term */
     double *ap;      /* scratch: the density rate of the pressure accelerations */
+    double *res;     /* scratch: the compression left per particle */
     int cap;
     int density_iterations, divergence_iterations; /* of the last step */
     double density_error, divergence_error;        /* final, of the last step */
