@@ -1,0 +1,219 @@
+/*
+ * test_dfsph.c - the divergence-free SPH solver (fluid.solver = dfsph,
+ * src/sph_dfsph.c) against physics: a column at rest holds hydrostatic
+ * pressure without compressing, pair forces conserve momentum, a solve that
+ * cannot converge stops the run with a message, threads do not change the
+ * run; and the dam-break comparison against the experiments.
+ */
+#include "helpers.h"
+
+#include <omp.h>
+
+#include "fluid/dambreak.h"
+#include "fluid/scene.h"
+#include "fluid/sph.h"
+#include "fluid/sph_scene.h"
+
+static struct sph *scene_sim(const char *text, struct scene *sc)
+{
+    char path[256];
+    write_temp(path, sizeof path, ".scene", text);
+    struct scene_error err;
+    int rc = scene_load(sc, path, NULL, 0, &err);
+    remove(path);
+    if (rc) {
+        print_error("%s\n", err.msg);
+        fail();
+    }
+    char e2[512];
+    struct sph *s = sph_create_from_scene(sc, e2, sizeof e2);
+    if (!s)
+        print_error("%s\n", e2);
+    assert_non_null(s);
+    return s;
+}
+
+static const char column[] =
+    "[scene]\nname = column\nkind = sph\ndim = 2\nduration = 2\ngravity = 0 -9.81\n"
+    "[fluid]\nsolver = dfsph\nparticle_spacing = 0.01\nkernel_radius = 0.02\n"
+    "viscosity = 0.05\nartificial_viscosity = 0\n"
+    "[block]\nmin = 0 0\nmax = 0.2 0.2\n"
+    "[collider]\nshape = box\ninside = true\nmin = 0 0\nmax = 0.2 0.4\n";
+
+static void test_column_at_rest(void **state)
+{
+    (void)state;
+    /* A 0.2 m column, 20 x 20 particles, settles for 1.5 s (dt = auto).
+     * Then, averaged over ten snapshots 0.05 s apart:
+     * - the mean compression max(rho - rho0, 0) / rho0 stays within twice
+     *   fluid.max_density_error (1e-3): the solve meets its target for the
+     *   predicted density, the summed one at the next step differs by the
+     *   step's O(dt^2) position error;
+     * - the pressure in the bulk (a kernel radius off the floor, two off the
+     *   walls and the surface) is hydrostatic within 5%: measured 1.4-3.9%
+     *   high on the 0.4 m column of the verification suite, from the cubic
+     *   kernel's gradient on a disordered set of ~10 neighbours (1.3% on a
+     *   lattice).  Mueller's solver needs alpha = 1 and 5% for this. */
+    struct scene sc;
+    struct sph *s = scene_sim(column, &sc);
+    char err[512];
+    assert_int_equal(sph_advance(s, 1.5, err, sizeof err), 0);
+    double comp = 0, sp = 0, sh = 0;
+    int nc = 0, nb = 0;
+    const double H = 0.2, rg = s->prm.rho0 * 9.81, h = s->prm.h;
+    for (int k = 1; k <= 10; k++) {
+        assert_int_equal(sph_advance(s, 1.5 + 0.05 * k, err, sizeof err), 0);
+        const struct sph_particles *P = &s->P;
+        for (int i = 0; i < P->n; i++) {
+            comp += fmax(P->rho[i] - s->prm.rho0, 0) / s->prm.rho0;
+            nc++;
+            if (P->x[i] < 2 * h || P->x[i] > 0.2 - 2 * h || P->y[i] < h || P->y[i] > H - 2 * h)
+                continue;
+            sp += P->p[i];
+            sh += rg * (H - P->y[i]);
+            nb++;
+        }
+    }
+    comp /= nc;
+    print_message("    mean compression %.3g, bulk pressure / hydrostatic %.4f (%d samples), "
+                  "%d iterations in the last step\n",
+                  comp, sp / sh, nb, s->dfsph.density_iterations);
+    assert_true(nb > 500);
+    assert_true(comp <= 2 * s->prm.max_density_error);
+    assert_double_equal(sp / sh, 1.0, 0.05);
+    sph_destroy(s);
+}
+
+static void test_momentum_conserved(void **state)
+{
+    (void)state;
+    /* A periodic square without gravity or walls, moving at 0.1 m/s with a
+     * Taylor-Green vortex on top: the pressure accelerations m (pr_i + pr_j)
+     * grad W_ij are antisymmetric pair terms, so the total momentum stays
+     * 0.1 m/s times the mass to round-off (1e-12 of it) after 40 steps.
+     * (A loose max_density_error: a fluid with no free surface cannot
+     * converge a one-sided solve, see the README; momentum does not depend
+     * on it.) */
+    struct scene sc;
+    struct sph *s = scene_sim(
+        "[scene]\nname = tg\nkind = sph\ndim = 2\nduration = 1\ngravity = 0 0\n"
+        "[domain]\nmin = 0 0\nmax = 0.2 0.2\nperiodic = x y\n"
+        "[fluid]\nsolver = dfsph\nparticle_spacing = 0.01\nkernel_radius = 0.02\n"
+        "viscosity = 0.001\nartificial_viscosity = 0\nmax_density_error = 0.05\n"
+        "[block]\nmin = 0 0\nmax = 0.2 0.2\nvelocity = 0.1 0\ntaylor_green = 0.5\n",
+        &sc);
+    char err[512];
+    double m = s->prm.mass * s->P.n;
+    for (int k = 0; k < 40; k++)
+        if (sph_step(s, 1e-3, err, sizeof err)) {
+            print_error("step %d: %s\n", k, err);
+            fail();
+        }
+    double px = 0, py = 0;
+    for (int i = 0; i < s->P.n; i++)
+        px += s->prm.mass * s->P.vx[i], py += s->prm.mass * s->P.vy[i];
+    print_message("    momentum %.17g %.3g (expected %.17g 0), %d iterations\n", px, py, 0.1 * m,
+                  s->dfsph.density_iterations);
+    assert_true(s->dfsph.density_iterations >= 2); /* the solve did work */
+    assert_double_equal(px, 0.1 * m, 1e-12 * 0.1 * m);
+    assert_double_equal(py, 0.0, 1e-12 * 0.1 * m);
+    sph_destroy(s);
+}
+
+static void test_unconverged_stops(void **state)
+{
+    (void)state;
+    /* One iteration allowed and a target no solve reaches: the run stops
+     * after SPH_DFSPH_UNCONVERGED_STEPS steps with the time, step and error. */
+    char text[1024];
+    snprintf(text, sizeof text, "%s", column);
+    char *f = strstr(text, "solver = dfsph\n");
+    assert_non_null(f);
+    memmove(f + 15 + 44, f + 15, strlen(f + 15) + 1);
+    memcpy(f + 15, "max_iterations = 1\nmax_density_error = 1e-9\n", 44);
+    struct scene sc;
+    struct sph *s = scene_sim(text, &sc);
+    char err[512] = "";
+    int rc = 0, steps = 0;
+    while (!rc && steps < 50) {
+        rc = sph_step(s, 2e-3, err, sizeof err);
+        steps++;
+    }
+    print_message("    after %d steps: %s\n", steps, err);
+    assert_int_not_equal(rc, 0);
+    assert_int_equal(steps, SPH_DFSPH_UNCONVERGED_STEPS);
+    assert_non_null(strstr(err, "did not converge"));
+    assert_non_null(strstr(err, "step 5"));
+    assert_non_null(strstr(err, "fluid.max_iterations"));
+    sph_destroy(s);
+}
+
+static void test_threads_bitwise(void **state)
+{
+    (void)state;
+    int saved = omp_get_max_threads();
+    struct sph *s[2];
+    struct scene sc[2];
+    char err[512];
+    for (int t = 0; t < 2; t++) {
+        omp_set_num_threads(t + 1);
+        s[t] = scene_sim(column, &sc[t]);
+        assert_int_equal(sph_advance(s[t], 0.1, err, sizeof err), 0);
+    }
+    omp_set_num_threads(saved);
+    assert_int_equal(s[0]->P.n, s[1]->P.n);
+    assert_int_equal(s[0]->steps, s[1]->steps);
+    size_t bytes = (size_t)s[0]->P.n * sizeof(double);
+    assert_memory_equal(s[0]->P.x, s[1]->P.x, bytes);
+    assert_memory_equal(s[0]->P.y, s[1]->P.y, bytes);
+    assert_memory_equal(s[0]->P.vy, s[1]->P.vy, bytes);
+    assert_memory_equal(s[0]->P.p, s[1]->P.p, bytes);
+    sph_destroy(s[0]);
+    sph_destroy(s[1]);
+}
+
+static void test_dambreak_comparison(void **state)
+{
+    (void)state;
+    /* A front that is the Koshizuka-Oka data itself (L = 0.146 m) has zero
+     * error against it; one 10% further at every time has 10%; Martin and
+     * Moyce read at T - lead of a front that is their data moved earlier
+     * by the lead has zero error. */
+    const double *T, *Z;
+    int m = dambreak_points(DAMBREAK_KOSHIZUKA_OKA, &T, &Z);
+    double L = 0.146, g = 9.81, sc = sqrt(2 * g / L), t[32], x[32], x2[32];
+    for (int k = 0; k < m; k++)
+        t[k] = T[k] / sc, x[k] = 1.0 + Z[k] * L, x2[k] = 1.0 + 1.1 * Z[k] * L;
+    int used;
+    assert_double_equal(dambreak_front_error(DAMBREAK_KOSHIZUKA_OKA, t, x, m, 1.0, L, g, 0,
+                                             HUGE_VAL, &used),
+                        0.0, 1e-12);
+    assert_int_equal(used, m - 1); /* T = 0 is not compared */
+    assert_double_equal(dambreak_front_error(DAMBREAK_KOSHIZUKA_OKA, t, x2, m, 1.0, L, g, 0,
+                                             HUGE_VAL, &used),
+                        0.1, 1e-12);
+    /* the far wall: points beyond z_max are left out */
+    dambreak_front_error(DAMBREAK_KOSHIZUKA_OKA, t, x, m, 1.0, L, g, 0, 2.0, &used);
+    assert_int_equal(used, 4);
+    int mm = dambreak_points(DAMBREAK_MARTIN_MOYCE, &T, &Z);
+    double tm[32], xm[32];
+    tm[0] = 0, xm[0] = 1.0 + L;
+    for (int k = 0; k < mm; k++)
+        tm[k + 1] = (T[k] - DAMBREAK_MM_LEAD) / sc, xm[k + 1] = 1.0 + Z[k] * L;
+    assert_double_equal(dambreak_front_error(DAMBREAK_MARTIN_MOYCE, tm, xm, mm + 1, 1.0, L, g,
+                                             DAMBREAK_MM_LEAD, HUGE_VAL, &used),
+                        0.0, 1e-12);
+    assert_int_equal(used, mm);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_column_at_rest),
+        cmocka_unit_test(test_momentum_conserved),
+        cmocka_unit_test(test_unconverged_stops),
+        cmocka_unit_test(test_threads_bitwise),
+        cmocka_unit_test(test_dambreak_comparison),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
