@@ -22,6 +22,10 @@
  *                in x and y: the kinetic energy decays as exp(-16 pi^2 nu
  *                t / L^2); the rate fitted to ln E(t) gives the effective
  *                viscosity, compared with the set one.
+ *   dam_break    a column (the first block, twice as high as wide) collapses:
+ *                its front at every frame against the experiments of
+ *                Koshizuka and Oka and of Martin and Moyce (dambreak.h), the
+ *                mean relative error of Z = front / L, as an absolute row.
  */
 #include "fluid/verify.h"
 
@@ -30,6 +34,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fluid/dambreak.h"
 #include "fluid/datadir.h"
 #include "fluid/scene.h"
 #include "fluid/sph.h"
@@ -192,6 +197,53 @@ static int case_tank(const struct scene *sc, struct sph *s, int kind, struct ver
     return 4;
 }
 
+/* The dam break: the front sampled at the scene's frame rate against the
+ * experiments (dambreak.h). */
+static int case_dam_break(const struct scene *sc, struct sph *s, struct verify_row *rows,
+                          char *err, size_t cap)
+{
+    struct dambreak_geometry geo;
+    if (dambreak_geometry(sc, &geo, err, cap))
+        return -2;
+    if (fabs(geo.H / geo.L - 2) > 0.02) {
+        snprintf(err, cap, "%s: [verify] case = dam_break: expected a column twice as high as "
+                           "wide (the experiments' n^2 = 2), got %g x %g m",
+                 sc->path, geo.L, geo.H);
+        return -2;
+    }
+    int n = (int)floor(sc->scene.duration * sc->scene.fps + 1e-9) + 1;
+    double *t = fluid_alloc((size_t)n, sizeof *t, "front"), *x = fluid_alloc((size_t)n, sizeof *x, "front");
+    int rc = -1;
+    if (!t || !x)
+        goto done;
+    for (int k = 0; k < n; k++) {
+        t[k] = k / sc->scene.fps;
+        if (k && run_to(s, t[k], err, cap))
+            goto done;
+        struct sph_stats st;
+        sph_stats(s, NULL, NULL, &st);
+        x[k] = st.front_x;
+    }
+    int used[3];
+    double e[3];
+    for (int k = 0; k < 3; k++)
+        e[k] = dambreak_front_error(k == 0 ? DAMBREAK_KOSHIZUKA_OKA : DAMBREAK_MARTIN_MOYCE, t,
+                                    x, n, geo.x0, geo.L, geo.g, k == 2 ? DAMBREAK_MM_LEAD : 0.0,
+                                    geo.z_max, &used[k]);
+    char q[100];
+    snprintf(q, sizeof q, "front vs Koshizuka and Oka 1996, mean of %d points", used[0]);
+    row(&rows[0], sc->scene.name, q, e[0], 0.0, 0.03, 1);
+    snprintf(q, sizeof q, "front vs Martin and Moyce 1952, %d points, raw", used[1]);
+    row(&rows[1], sc->scene.name, q, e[1], 0.0, 0.03, 1);
+    snprintf(q, sizeof q, "front vs Martin and Moyce 1952, %d points, their lead removed", used[2]);
+    row(&rows[2], sc->scene.name, q, e[2], 0.0, 0.03, 1);
+    rc = 3;
+done:
+    free(t);
+    free(x);
+    return rc;
+}
+
 static int case_poiseuille(const struct scene *sc, struct sph *s, struct verify_row *rows,
                            char *err, size_t cap)
 {
@@ -287,7 +339,7 @@ int verify_scene(const char *path, const char *const *sets, int nsets, struct ve
     }
     if (sc->scene.kind != SCENE_SPH || sc->verify.kind == VERIFY_NONE) {
         snprintf(err, errcap, "%s: [verify] case: expected a verification case (hydrostatic | "
-                              "still_water | poiseuille | taylor_green), got none",
+                              "still_water | poiseuille | taylor_green | dam_break), got none",
                  path);
         goto done;
     }
@@ -306,6 +358,9 @@ int verify_scene(const char *path, const char *const *sets, int nsets, struct ve
         break;
     case VERIFY_TAYLOR_GREEN:
         rc = case_taylor_green(sc, s, rows, err, errcap);
+        break;
+    case VERIFY_DAM_BREAK:
+        rc = case_dam_break(sc, s, rows, err, errcap);
         break;
     }
 done:

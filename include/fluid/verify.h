@@ -10,7 +10,7 @@
 
 struct verify_row {
     char name[64];     /* the scene */
-    char quantity[96]; /* what was measured, with its unit */
+    char quantity[128]; /* what was measured, with its unit */
     double measured, analytic;
     double error;      /* |measured - analytic| / |analytic| (or absolute, see abs) */
     double tolerance;  /* the target on error */
