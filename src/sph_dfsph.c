@@ -62,7 +62,11 @@ static inline double grad_over_r(const struct kernel *k, double r2)
 void sph_dfsph_free(struct sph_dfsph *d)
 {
     free(d->alpha), free(d->kappa), free(d->kappa_v), free(d->src), free(d->ap), free(d->res);
-    d->alpha = d->kappa = d->kappa_v = d->src = d->ap = d->res = NULL;
+    free(d->bsum), free(d->cnt), free(d->off), free(d->nj), free(d->g);
+    d->alpha = d->kappa = d->kappa_v = d->src = d->ap = d->res = d->bsum = d->g = NULL;
+    d->cnt = d->nj = NULL;
+    d->off = NULL;
+    d->pcap = 0;
     d->cap = 0;
 }
 
@@ -79,6 +83,18 @@ int sph_dfsph_reserve(struct sph_dfsph *d, int n)
         memset(p + d->cap, 0, (size_t)(cap - d->cap) * sizeof *p);
         *a[k] = p;
     }
+    double *b = realloc(d->bsum, 3 * (size_t)cap * sizeof *b);
+    if (!b)
+        return -1;
+    d->bsum = b;
+    int *c = realloc(d->cnt, (size_t)cap * sizeof *c);
+    if (!c)
+        return -1;
+    d->cnt = c;
+    size_t *o = realloc(d->off, ((size_t)cap + 1) * sizeof *o);
+    if (!o)
+        return -1;
+    d->off = o;
     d->cap = cap;
     return 0;
 }
@@ -122,157 +138,156 @@ static inline void boundary_nbrs(const struct sph *s, int i, struct nbrs *b)
         for (int jj = (b).run[rr_][0], j = 0; jj < (b).run[rr_][1]; jj++)                         \
             if ((j = (b).list ? (b).list[jj] : jj), 1)
 
-/* alpha_i (see the top). */
-static void factors(struct sph *s)
+/* The step's pairs (sec. "Pairs" at the top): for each particle its fluid
+ * neighbours j != i within h with g_ij = m grad W_ij, the sum B_i = sum_b
+ * psi_b grad W_ib over its boundary neighbours, and alpha_i.  -1 on OOM. */
+static int build_pairs(struct sph *s)
 {
     const struct sph_particles *P = &s->P;
     const struct grid *g = &s->grid;
     const struct kernel *k = &s->kern;
-    const int n = P->n, dim = s->prm.dim;
-    const double m = s->prm.mass;
-    double *alpha = s->dfsph.alpha;
+    struct sph_dfsph *d = &s->dfsph;
+    const int n = P->n, dim = s->prm.dim, per = sph_any_periodic(s);
+    const double m = s->prm.mass, h2 = k->h2;
+    int *cnt = d->cnt;
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; i++) {
+        struct nbrs f;
+        fluid_nbrs(s, i, &f);
+        int c = 0;
+        FOR_NBRS(f, jj, j)
+        {
+            if (j == i)
+                continue;
+            double dx, dy, dz;
+            SEPARATION(g, per, dim, P->x[i], P->y[i], P->z[i], P->x[j], P->y[j], P->z[j], dx,
+                       dy, dz);
+            c += dx * dx + dy * dy + dz * dz < h2;
+        }
+        cnt[i] = c;
+    }
+    size_t total = 0;
+    for (int i = 0; i < n; i++) {
+        d->off[i] = total;
+        total += (size_t)cnt[i];
+    }
+    d->off[n] = total;
+    if (total > d->pcap) {
+        size_t cap = total + total / 4 + 1024;
+        int *nj = realloc(d->nj, cap * sizeof *nj);
+        if (!nj)
+            return -1;
+        d->nj = nj;
+        double *gg = realloc(d->g, 3 * cap * sizeof *gg);
+        if (!gg)
+            return -1;
+        d->g = gg;
+        d->pcap = cap;
+    }
+    int *nj = d->nj;
+    double *gv = d->g, *bs = d->bsum, *alpha = d->alpha;
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < n; i++) {
         struct nbrs f, b;
         fluid_nbrs(s, i, &f);
         boundary_nbrs(s, i, &b);
+        size_t q = d->off[i];
         double sx = 0, sy = 0, sz = 0, s2 = 0;
         FOR_NBRS(f, jj, j)
         {
             if (j == i)
                 continue;
             double dx, dy, dz;
-            SEPARATION(g, 1, dim, P->x[i], P->y[i], P->z[i], P->x[j], P->y[j], P->z[j], dx, dy,
-                       dz);
-            double gw = m * grad_over_r(k, dx * dx + dy * dy + dz * dz);
+            SEPARATION(g, per, dim, P->x[i], P->y[i], P->z[i], P->x[j], P->y[j], P->z[j], dx,
+                       dy, dz);
+            double r2 = dx * dx + dy * dy + dz * dz;
+            if (!(r2 < h2))
+                continue;
+            double gw = m * grad_over_r(k, r2);
+            nj[q] = j;
+            gv[3 * q] = gw * dx, gv[3 * q + 1] = gw * dy, gv[3 * q + 2] = gw * dz;
             sx += gw * dx, sy += gw * dy, sz += gw * dz;
-            s2 += gw * gw * (dx * dx + dy * dy + dz * dz);
+            s2 += gw * gw * r2;
+            q++;
         }
+        double bx = 0, by = 0, bz = 0;
         FOR_NBRS(b, jj, j)
         {
             double dx, dy, dz;
-            SEPARATION(g, 1, dim, P->x[i], P->y[i], P->z[i], s->B.x[j], s->B.y[j], s->B.z[j], dx,
-                       dy, dz);
-            double gw = s->B.psi[j] * grad_over_r(k, dx * dx + dy * dy + dz * dz);
-            sx += gw * dx, sy += gw * dy, sz += gw * dz;
+            SEPARATION(g, per, dim, P->x[i], P->y[i], P->z[i], s->B.x[j], s->B.y[j], s->B.z[j],
+                       dx, dy, dz);
+            double r2 = dx * dx + dy * dy + dz * dz;
+            if (!(r2 < h2))
+                continue;
+            double gw = s->B.psi[j] * grad_over_r(k, r2);
+            bx += gw * dx, by += gw * dy, bz += gw * dz;
         }
+        bs[3 * i] = bx, bs[3 * i + 1] = by, bs[3 * i + 2] = bz;
+        sx += bx, sy += by, sz += bz;
         double D = sx * sx + sy * sy + sz * sz + s2;
         alpha[i] = D > 1e-30 ? 1.0 / D : 0.0;
     }
+    return 0;
 }
 
-/* The rate of density change D rho_i / Dt = sum_j m (v_i - v_j) . grad W_ij
- * + sum_b psi_b v_i . grad W_ib (static walls), into err[]. */
+/* The rate of density change D rho_i / Dt = sum_j (v_i - v_j) . g_ij + v_i .
+ * B_i (static walls). */
 static void density_rate(struct sph *s, double *rate)
 {
     const struct sph_particles *P = &s->P;
-    const struct grid *g = &s->grid;
-    const struct kernel *k = &s->kern;
-    const int n = P->n, dim = s->prm.dim;
-    const double m = s->prm.mass;
+    const struct sph_dfsph *d = &s->dfsph;
+    const int n = P->n;
+    const double *vx = P->vx, *vy = P->vy, *vz = P->vz, *gv = d->g, *bs = d->bsum;
+    const int *nj = d->nj;
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < n; i++) {
-        struct nbrs f, b;
-        fluid_nbrs(s, i, &f);
-        boundary_nbrs(s, i, &b);
-        double r = 0;
-        FOR_NBRS(f, jj, j)
-        {
-            if (j == i)
-                continue;
-            double dx, dy, dz;
-            SEPARATION(g, 1, dim, P->x[i], P->y[i], P->z[i], P->x[j], P->y[j], P->z[j], dx, dy,
-                       dz);
-            double gw = m * grad_over_r(k, dx * dx + dy * dy + dz * dz);
-            r += gw * ((P->vx[i] - P->vx[j]) * dx + (P->vy[i] - P->vy[j]) * dy +
-                       (dim == 3 ? (P->vz[i] - P->vz[j]) * dz : 0.0));
-        }
-        FOR_NBRS(b, jj, j)
-        {
-            double dx, dy, dz;
-            SEPARATION(g, 1, dim, P->x[i], P->y[i], P->z[i], s->B.x[j], s->B.y[j], s->B.z[j], dx,
-                       dy, dz);
-            double gw = s->B.psi[j] * grad_over_r(k, dx * dx + dy * dy + dz * dz);
-            r += gw * (P->vx[i] * dx + P->vy[i] * dy + (dim == 3 ? P->vz[i] * dz : 0.0));
+        double r = vx[i] * bs[3 * i] + vy[i] * bs[3 * i + 1] + vz[i] * bs[3 * i + 2];
+        for (size_t q = d->off[i]; q < d->off[i + 1]; q++) {
+            int j = nj[q];
+            r += (vx[i] - vx[j]) * gv[3 * q] + (vy[i] - vy[j]) * gv[3 * q + 1] +
+                 (vz[i] - vz[j]) * gv[3 * q + 2];
         }
         rate[i] = r;
     }
 }
 
 /* The pressure accelerations of the stiffnesses pr (p / rho^2) into P->ax,
- * ay, az:  a_i = -sum_j m (pr_i + pr_j) grad W_ij - sum_b psi_b pr_i grad W_ib. */
+ * ay, az:  a_i = -sum_j (pr_i + pr_j) g_ij - pr_i B_i. */
 static void pressure_accel(struct sph *s, const double *pr)
 {
     struct sph_particles *P = &s->P;
-    const struct grid *g = &s->grid;
-    const struct kernel *k = &s->kern;
-    const int n = P->n, dim = s->prm.dim;
-    const double m = s->prm.mass;
+    const struct sph_dfsph *d = &s->dfsph;
+    const int n = P->n;
+    const double *gv = d->g, *bs = d->bsum;
+    const int *nj = d->nj;
+    double *ax = P->ax, *ay = P->ay, *az = P->az;
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < n; i++) {
-        struct nbrs f, b;
-        fluid_nbrs(s, i, &f);
-        boundary_nbrs(s, i, &b);
-        double fx = 0, fy = 0, fz = 0, ki = pr[i];
-        FOR_NBRS(f, jj, j)
-        {
-            if (j == i)
-                continue;
-            double kij = ki + pr[j];
-            if (kij == 0)
-                continue;
-            double dx, dy, dz;
-            SEPARATION(g, 1, dim, P->x[i], P->y[i], P->z[i], P->x[j], P->y[j], P->z[j], dx, dy,
-                       dz);
-            double gw = m * kij * grad_over_r(k, dx * dx + dy * dy + dz * dz);
-            fx += gw * dx, fy += gw * dy, fz += gw * dz;
+        double ki = pr[i], fx = ki * bs[3 * i], fy = ki * bs[3 * i + 1], fz = ki * bs[3 * i + 2];
+        for (size_t q = d->off[i]; q < d->off[i + 1]; q++) {
+            double kij = ki + pr[nj[q]];
+            fx += kij * gv[3 * q], fy += kij * gv[3 * q + 1], fz += kij * gv[3 * q + 2];
         }
-        if (ki != 0)
-            FOR_NBRS(b, jj, j)
-            {
-                double dx, dy, dz;
-                SEPARATION(g, 1, dim, P->x[i], P->y[i], P->z[i], s->B.x[j], s->B.y[j],
-                           s->B.z[j], dx, dy, dz);
-                double gw = s->B.psi[j] * ki * grad_over_r(k, dx * dx + dy * dy + dz * dz);
-                fx += gw * dx, fy += gw * dy, fz += gw * dz;
-            }
-        P->ax[i] = -fx, P->ay[i] = -fy, P->az[i] = dim == 3 ? -fz : 0.0;
+        ax[i] = -fx, ay[i] = -fy, az[i] = -fz;
     }
 }
 
 /* The rate of density change the accelerations in P->ax, ay, az would
- * cause: sum_j m (a_i - a_j) . grad W_ij + sum_b psi_b a_i . grad W_ib. */
+ * cause: sum_j (a_i - a_j) . g_ij + a_i . B_i. */
 static void accel_divergence(struct sph *s, double *out)
 {
     const struct sph_particles *P = &s->P;
-    const struct grid *g = &s->grid;
-    const struct kernel *k = &s->kern;
-    const int n = P->n, dim = s->prm.dim;
-    const double m = s->prm.mass;
+    const struct sph_dfsph *d = &s->dfsph;
+    const int n = P->n;
+    const double *ax = P->ax, *ay = P->ay, *az = P->az, *gv = d->g, *bs = d->bsum;
+    const int *nj = d->nj;
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < n; i++) {
-        struct nbrs f, b;
-        fluid_nbrs(s, i, &f);
-        boundary_nbrs(s, i, &b);
-        double r = 0;
-        FOR_NBRS(f, jj, j)
-        {
-            if (j == i)
-                continue;
-            double dx, dy, dz;
-            SEPARATION(g, 1, dim, P->x[i], P->y[i], P->z[i], P->x[j], P->y[j], P->z[j], dx, dy,
-                       dz);
-            double gw = m * grad_over_r(k, dx * dx + dy * dy + dz * dz);
-            r += gw * ((P->ax[i] - P->ax[j]) * dx + (P->ay[i] - P->ay[j]) * dy +
-                       (dim == 3 ? (P->az[i] - P->az[j]) * dz : 0.0));
-        }
-        FOR_NBRS(b, jj, j)
-        {
-            double dx, dy, dz;
-            SEPARATION(g, 1, dim, P->x[i], P->y[i], P->z[i], s->B.x[j], s->B.y[j], s->B.z[j], dx,
-                       dy, dz);
-            double gw = s->B.psi[j] * grad_over_r(k, dx * dx + dy * dy + dz * dz);
-            r += gw * (P->ax[i] * dx + P->ay[i] * dy + (dim == 3 ? P->az[i] * dz : 0.0));
+        double r = ax[i] * bs[3 * i] + ay[i] * bs[3 * i + 1] + az[i] * bs[3 * i + 2];
+        for (size_t q = d->off[i]; q < d->off[i + 1]; q++) {
+            int j = nj[q];
+            r += (ax[i] - ax[j]) * gv[3 * q] + (ay[i] - ay[j]) * gv[3 * q + 1] +
+                 (az[i] - az[j]) * gv[3 * q + 2];
         }
         out[i] = r;
     }
@@ -373,7 +388,10 @@ int sph_dfsph_step(struct sph *s, double dt, char *err, size_t cap)
     }
     double t1 = util_now();
     sph_density_pass(s);
-    factors(s);
+    if (build_pairs(s)) {
+        snprintf(err, cap, "out of memory for the pressure solve's pairs");
+        return -2;
+    }
     /* the divergence-free solve on the velocities the last step left */
     d->divergence_iterations = solve(s, dt, 1, &d->divergence_error);
     double t2 = util_now();

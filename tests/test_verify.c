@@ -82,10 +82,10 @@ static void test_not_a_case(void **state)
     (void)state;
     struct verify_row r[VERIFY_MAX_ROWS];
     char err[768];
-    int n = verify_scene("scenes/dam_break_2d.scene", NULL, 0, r, VERIFY_MAX_ROWS, err,
+    int n = verify_scene("scenes/sloshing_2d.scene", NULL, 0, r, VERIFY_MAX_ROWS, err,
                          sizeof err);
     assert_int_equal(n, -2);
-    assert_non_null(strstr(err, "dam_break_2d.scene"));
+    assert_non_null(strstr(err, "sloshing_2d.scene"));
     assert_non_null(strstr(err, "[verify] case"));
 }
 
