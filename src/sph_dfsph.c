@@ -63,8 +63,9 @@ void sph_dfsph_free(struct sph_dfsph *d)
 {
     free(d->alpha), free(d->kappa), free(d->kappa_v), free(d->src), free(d->ap), free(d->res);
     free(d->bsum), free(d->cnt), free(d->off), free(d->nj), free(d->g);
-    d->alpha = d->kappa = d->kappa_v = d->src = d->ap = d->res = d->bsum = d->g = NULL;
+    d->alpha = d->kappa = d->kappa_v = d->src = d->ap = d->res = d->bsum = NULL;
     d->cnt = d->nj = NULL;
+    d->g = NULL;
     d->off = NULL;
     d->pcap = 0;
     d->cap = 0;
@@ -150,26 +151,10 @@ static int build_pairs(struct sph *s)
     const int n = P->n, dim = s->prm.dim, per = sph_any_periodic(s);
     const double m = s->prm.mass, h2 = k->h2;
     int *cnt = d->cnt;
-#pragma omp parallel for schedule(static)
-    for (int i = 0; i < n; i++) {
-        struct nbrs f;
-        fluid_nbrs(s, i, &f);
-        int c = 0;
-        FOR_NBRS(f, jj, j)
-        {
-            if (j == i)
-                continue;
-            double dx, dy, dz;
-            SEPARATION(g, per, dim, P->x[i], P->y[i], P->z[i], P->x[j], P->y[j], P->z[j], dx,
-                       dy, dz);
-            c += dx * dx + dy * dy + dz * dz < h2;
-        }
-        cnt[i] = c;
-    }
     size_t total = 0;
-    for (int i = 0; i < n; i++) {
+    for (int i = 0; i < n; i++) { /* room for the density pass's count */
         d->off[i] = total;
-        total += (size_t)cnt[i];
+        total += (size_t)P->nnb[i];
     }
     d->off[n] = total;
     if (total > d->pcap) {
@@ -178,20 +163,21 @@ static int build_pairs(struct sph *s)
         if (!nj)
             return -1;
         d->nj = nj;
-        double *gg = realloc(d->g, 3 * cap * sizeof *gg);
+        float *gg = realloc(d->g, 3 * cap * sizeof *gg);
         if (!gg)
             return -1;
         d->g = gg;
         d->pcap = cap;
     }
     int *nj = d->nj;
-    double *gv = d->g, *bs = d->bsum, *alpha = d->alpha;
+    float *gv = d->g;
+    double *bs = d->bsum, *alpha = d->alpha;
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < n; i++) {
         struct nbrs f, b;
         fluid_nbrs(s, i, &f);
         boundary_nbrs(s, i, &b);
-        size_t q = d->off[i];
+        size_t q = d->off[i], qend = d->off[i + 1];
         double sx = 0, sy = 0, sz = 0, s2 = 0;
         FOR_NBRS(f, jj, j)
         {
@@ -201,13 +187,17 @@ static int build_pairs(struct sph *s)
             SEPARATION(g, per, dim, P->x[i], P->y[i], P->z[i], P->x[j], P->y[j], P->z[j], dx,
                        dy, dz);
             double r2 = dx * dx + dy * dy + dz * dz;
-            if (!(r2 < h2))
+            if (!(r2 < h2) || q == qend)
                 continue;
+            /* float: the passes are bound by memory traffic; the sums below
+             * and the solves use what is stored, so they stay consistent,
+             * and g_ji = -g_ij exactly (momentum) */
             double gw = m * grad_over_r(k, r2);
+            float g0 = (float)(gw * dx), g1 = (float)(gw * dy), g2 = (float)(gw * dz);
             nj[q] = j;
-            gv[3 * q] = gw * dx, gv[3 * q + 1] = gw * dy, gv[3 * q + 2] = gw * dz;
-            sx += gw * dx, sy += gw * dy, sz += gw * dz;
-            s2 += gw * gw * r2;
+            gv[3 * q] = g0, gv[3 * q + 1] = g1, gv[3 * q + 2] = g2;
+            sx += g0, sy += g1, sz += g2;
+            s2 += (double)g0 * g0 + (double)g1 * g1 + (double)g2 * g2;
             q++;
         }
         double bx = 0, by = 0, bz = 0;
@@ -222,6 +212,7 @@ static int build_pairs(struct sph *s)
             double gw = s->B.psi[j] * grad_over_r(k, r2);
             bx += gw * dx, by += gw * dy, bz += gw * dz;
         }
+        cnt[i] = (int)(q - d->off[i]);
         bs[3 * i] = bx, bs[3 * i + 1] = by, bs[3 * i + 2] = bz;
         sx += bx, sy += by, sz += bz;
         double D = sx * sx + sy * sy + sz * sz + s2;
@@ -237,12 +228,13 @@ static void density_rate(struct sph *s, double *rate)
     const struct sph_particles *P = &s->P;
     const struct sph_dfsph *d = &s->dfsph;
     const int n = P->n;
-    const double *vx = P->vx, *vy = P->vy, *vz = P->vz, *gv = d->g, *bs = d->bsum;
+    const double *vx = P->vx, *vy = P->vy, *vz = P->vz, *bs = d->bsum;
+    const float *gv = d->g;
     const int *nj = d->nj;
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < n; i++) {
         double r = vx[i] * bs[3 * i] + vy[i] * bs[3 * i + 1] + vz[i] * bs[3 * i + 2];
-        for (size_t q = d->off[i]; q < d->off[i + 1]; q++) {
+        for (size_t q = d->off[i], e = q + (size_t)d->cnt[i]; q < e; q++) {
             int j = nj[q];
             r += (vx[i] - vx[j]) * gv[3 * q] + (vy[i] - vy[j]) * gv[3 * q + 1] +
                  (vz[i] - vz[j]) * gv[3 * q + 2];
@@ -258,13 +250,14 @@ static void pressure_accel(struct sph *s, const double *pr)
     struct sph_particles *P = &s->P;
     const struct sph_dfsph *d = &s->dfsph;
     const int n = P->n;
-    const double *gv = d->g, *bs = d->bsum;
+    const double *bs = d->bsum;
+    const float *gv = d->g;
     const int *nj = d->nj;
     double *ax = P->ax, *ay = P->ay, *az = P->az;
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < n; i++) {
         double ki = pr[i], fx = ki * bs[3 * i], fy = ki * bs[3 * i + 1], fz = ki * bs[3 * i + 2];
-        for (size_t q = d->off[i]; q < d->off[i + 1]; q++) {
+        for (size_t q = d->off[i], e = q + (size_t)d->cnt[i]; q < e; q++) {
             double kij = ki + pr[nj[q]];
             fx += kij * gv[3 * q], fy += kij * gv[3 * q + 1], fz += kij * gv[3 * q + 2];
         }
@@ -279,12 +272,13 @@ static void accel_divergence(struct sph *s, double *out)
     const struct sph_particles *P = &s->P;
     const struct sph_dfsph *d = &s->dfsph;
     const int n = P->n;
-    const double *ax = P->ax, *ay = P->ay, *az = P->az, *gv = d->g, *bs = d->bsum;
+    const double *ax = P->ax, *ay = P->ay, *az = P->az, *bs = d->bsum;
+    const float *gv = d->g;
     const int *nj = d->nj;
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < n; i++) {
         double r = ax[i] * bs[3 * i] + ay[i] * bs[3 * i + 1] + az[i] * bs[3 * i + 2];
-        for (size_t q = d->off[i]; q < d->off[i + 1]; q++) {
+        for (size_t q = d->off[i], e = q + (size_t)d->cnt[i]; q < e; q++) {
             int j = nj[q];
             r += (ax[i] - ax[j]) * gv[3 * q] + (ay[i] - ay[j]) * gv[3 * q + 1] +
                  (az[i] - az[j]) * gv[3 * q + 2];

@@ -93,11 +93,13 @@ struct sph_dfsph {
     double *src;     /* scratch: the solve's source term */
     double *ap;      /* scratch: the density rate of the pressure accelerations */
     double *res;     /* scratch: the compression left per particle */
-    /* the step's pairs: particle i's fluid neighbours nj[off[i] .. off[i+1])
-     * with g = m grad W_ij (3 per pair), bsum_i = sum_b psi_b grad W_ib */
+    /* the step's pairs: particle i's fluid neighbours nj[off[i] .. off[i] +
+     * cnt[i]) with g = m grad W_ij (3 floats per pair), bsum_i = sum_b psi_b
+     * grad W_ib */
     size_t *off;
     int *cnt, *nj;
-    double *g, *bsum;
+    float *g;
+    double *bsum;
     size_t pcap;
     int cap;
     int density_iterations, divergence_iterations; /* of the last step */
