@@ -506,7 +506,7 @@ static const struct key_def keys[] = {
      NULL, "", "dfsph: mean compression the constant-density solve stops at (fraction of rho0)"},
     {"fluid", "max_divergence_error", T_NUM, FL(max_divergence_error), "1e-3", 0, 0.5, F_LO_OPEN,
      K_SPH, NULL, "", "dfsph: mean drho/dt dt / rho0 the divergence solve stops at"},
-    {"fluid", "max_iterations", T_INT, FL(max_iterations), "100", 1, 100000, 0, K_SPH, NULL, "",
+    {"fluid", "max_iterations", T_INT, FL(max_iterations), "300", 1, 100000, 0, K_SPH, NULL, "",
      "dfsph: iterations per solve; 5 unconverged steps in a row stop the run"},
     {"fluid", "boundary", T_ENUM, FL(boundary), "particles", 0, 0, 0, K_SPH, boundary_names, "",
      "walls: particles (Akinci boundary particles on every collider) | implicit (the seed's "

@@ -190,6 +190,7 @@ struct sph *sph_create(const struct sph_params *prm, const double lo[3], const d
     s->a_max = vnorm3(prm->g);
     s->walls = prm->boundary == SPH_BOUNDARY_IMPLICIT;
     s->dfsph_warm = 1;
+    s->dfsph.dt_scale = 1.0;
     s->pressure_forces = prm->solver == SPH_MUELLER;
     if (s->walls)
         wall_table(s);
@@ -1185,7 +1186,8 @@ double sph_dt_limits(const struct sph *s, double *cfl_limit, double *force_limit
     const struct sph_params *q = &s->prm;
     double h = q->h;
     if (q->solver == SPH_DFSPH) /* incompressible: the particle speed, capped */
-        *cfl_limit = fmin(sph_dfsph_dt_max(q), s->v_max > 0 ? q->cfl * q->spacing / s->v_max
+        *cfl_limit = s->dfsph.dt_scale *
+                     fmin(sph_dfsph_dt_max(q), s->v_max > 0 ? q->cfl * q->spacing / s->v_max
                                                             : HUGE_VAL);
     else
         *cfl_limit = q->cfl * h / (q->c + s->v_max);
@@ -1453,6 +1455,7 @@ int sph_save(const struct sph *s, struct ckpt *c)
         CKPT_PUT(c, df->density_error);
         CKPT_PUT(c, df->divergence_error);
         CKPT_PUT(c, df->unconverged_steps);
+        CKPT_PUT(c, df->dt_scale);
         if (have) {
             ckpt_put(c, df->kappa, n * sizeof(double));
             ckpt_put(c, df->kappa_v, n * sizeof(double));
@@ -1503,6 +1506,7 @@ int sph_load(struct sph *s, struct ckpt *c)
         CKPT_GET(c, df->density_error);
         CKPT_GET(c, df->divergence_error);
         CKPT_GET(c, df->unconverged_steps);
+        CKPT_GET(c, df->dt_scale);
         if (!c->bad && have) {
             if (sph_dfsph_reserve(df, P->cap))
                 return -1;

@@ -322,9 +322,18 @@ static int solve(struct sph *s, double dt, int divergence, double *final)
             src[i] = -e;
         }
         /* warm start (sec. 4.3): half the last step's stiffness where the
-         * particle is compressed now (as SPlisHSPlasH); without it, the
-         * Jacobi guess */
-        if (e <= 0)
+         * particle is compressed now (as SPlisHSPlasH); the first step starts
+         * from the hydrostatic pressure.  Measured alternatives: the whole
+         * last stiffness (with or without the condition) needs 2-3
+         * iterations a step but lets the pressure drift up, because the solve
+         * stops on compression alone: a 0.4 m column settled 30-80% above
+         * hydrostatic (4-11% with max_density_error = 1e-4); halving
+         * forgets that drift, at the price of rebuilding half the pressure
+         * each step (a 0.6 m tank at 1 cm needs more than 100 iterations
+         * while it starts, hence max_iterations = 300) */
+        if (s->steps == 0 && !divergence)
+            ; /* the hydrostatic start */
+        else if (e <= 0)
             pr[i] = 0.0;
         else
             pr[i] = s->dfsph_warm ? 0.5 * pr[i] : e * d->alpha[i] / tk;
@@ -371,6 +380,57 @@ static int solve(struct sph *s, double dt, int divergence, double *final)
     return it;
 }
 
+/* The first step's warm start: the fluid at rest under gravity along -y,
+ * each particle under the water above it: pr_i = rho0 g (top - y_i) /
+ * rho_i^2, top the highest particle of its column (one spacing wide, along
+ * x and z) plus half a spacing.  Without it the Jacobi solve builds the
+ * pressure of a deep column from nothing, one kernel radius per iteration,
+ * while the column sinks: a 0.6 m tank at 1 cm compressed past 1e-3 in five
+ * steps and then never converged in 100 iterations (with dt halved four
+ * times).  Returns -1 on OOM. */
+static int hydrostatic_start(struct sph *s)
+{
+    const struct sph_particles *P = &s->P;
+    const struct sph_params *q = &s->prm;
+    double *pr = s->dfsph.kappa;
+    const int n = P->n;
+    for (int i = 0; i < n; i++)
+        pr[i] = 0.0;
+    if (!(q->g[1] < 0) || q->g[0] != 0 || q->g[2] != 0 || n == 0)
+        return 0;
+    double lo[2] = {HUGE_VAL, HUGE_VAL}, hi[2] = {-HUGE_VAL, -HUGE_VAL};
+    for (int i = 0; i < n; i++) {
+        lo[0] = fmin(lo[0], P->x[i]), hi[0] = fmax(hi[0], P->x[i]);
+        lo[1] = fmin(lo[1], P->z[i]), hi[1] = fmax(hi[1], P->z[i]);
+    }
+    const double sp = q->spacing;
+    long nx = (long)((hi[0] - lo[0]) / sp) + 1, nz = q->dim == 3 ? (long)((hi[1] - lo[1]) / sp) + 1 : 1;
+    if (nx * nz > 100000000L)
+        return 0; /* a sparse cloud: leave it to the solve */
+    double *top = malloc((size_t)(nx * nz) * sizeof *top);
+    if (!top)
+        return -1;
+    for (long c = 0; c < nx * nz; c++)
+        top[c] = -HUGE_VAL;
+    long *col = malloc((size_t)n * sizeof *col);
+    if (!col) {
+        free(top);
+        return -1;
+    }
+    for (int i = 0; i < n; i++) {
+        long cx = (long)((P->x[i] - lo[0]) / sp), cz = q->dim == 3 ? (long)((P->z[i] - lo[1]) / sp) : 0;
+        col[i] = cz * nx + cx;
+        top[col[i]] = fmax(top[col[i]], P->y[i]);
+    }
+    for (int i = 0; i < n; i++) {
+        double depth = top[col[i]] + 0.5 * sp - P->y[i];
+        pr[i] = q->rho0 * -q->g[1] * depth / (P->rho[i] * P->rho[i]);
+    }
+    free(col);
+    free(top);
+    return 0;
+}
+
 int sph_dfsph_step(struct sph *s, double dt, char *err, size_t cap)
 {
     struct sph_particles *P = &s->P;
@@ -382,6 +442,10 @@ int sph_dfsph_step(struct sph *s, double dt, char *err, size_t cap)
     }
     double t1 = util_now();
     sph_density_pass(s);
+    if (s->steps == 0 && hydrostatic_start(s)) {
+        snprintf(err, cap, "out of memory for the first step's pressure");
+        return -2;
+    }
     if (build_pairs(s)) {
         snprintf(err, cap, "out of memory for the pressure solve's pairs");
         return -2;
@@ -423,6 +487,12 @@ int sph_dfsph_step(struct sph *s, double dt, char *err, size_t cap)
     int stuck = d->density_iterations >= s->prm.max_iterations &&
                 d->density_error > s->prm.max_density_error;
     d->unconverged_steps = stuck ? d->unconverged_steps + 1 : 0;
+    /* dt = auto: an unconverged solve halves the next steps, an easy one
+     * (a quarter of the iterations) lets them grow back by 10% a step */
+    if (stuck)
+        d->dt_scale *= 0.5;
+    else if (d->density_iterations <= s->prm.max_iterations / 4)
+        d->dt_scale = fmin(1.0, 1.1 * d->dt_scale);
     if (!rc && d->unconverged_steps >= SPH_DFSPH_UNCONVERGED_STEPS) {
         snprintf(err, cap,
                  "the pressure solve did not converge at t = %.6g s, step %ld: mean density "

@@ -105,6 +105,7 @@ struct sph_dfsph {
     int density_iterations, divergence_iterations; /* of the last step */
     double density_error, divergence_error;        /* final, of the last step */
     int unconverged_steps; /* consecutive steps that hit max_iterations */
+    double dt_scale;       /* dt = auto: the CFL step times this (halved when unconverged) */
 };
 
 #define SPH_MAX_COLLIDERS 16
