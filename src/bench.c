@@ -35,7 +35,7 @@ static int arg_int(const char *opt, const char *v, int lo, int hi, int *out)
 
 int bench_main(int argc, char **argv)
 {
-    int dim = 3, particles = 100000, steps = 50, threads = 0, brute = 0, json = 0;
+    int dim = 3, particles = 100000, steps = 50, threads = 0, brute = 0, json = 0, dfsph = 0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -52,7 +52,10 @@ int bench_main(int argc, char **argv)
         else if (!strcmp(a, "--particles")) rc = arg_int(a, v, 8, 20000000, &particles);
         else if (!strcmp(a, "--steps")) rc = arg_int(a, v, 1, 1000000, &steps);
         else if (!strcmp(a, "--threads")) rc = arg_int(a, v, 1, 1024, &threads);
-        else if (!strcmp(a, "--neighbours")) {
+        else if (!strcmp(a, "--solver")) {
+            if (!strcmp(v, "dfsph")) dfsph = 1;
+            else if (strcmp(v, "mueller")) rc = -1, fprintf(stderr, "fluid bench: --solver: expected mueller or dfsph, got %s\n", v);
+        } else if (!strcmp(a, "--neighbours")) {
             if (!strcmp(v, "brute")) brute = 1;
             else if (strcmp(v, "grid")) rc = -1, fprintf(stderr, "fluid bench: --neighbours: expected grid or brute\n");
         } else {
@@ -84,6 +87,15 @@ int bench_main(int argc, char **argv)
     p.max_speed = NAN;
     p.radius = 0.5 * p.spacing;
     p.mass = sph_lattice_mass(dim, p.spacing, p.h, p.rho0, NULL);
+    if (dfsph) { /* water: its viscosity, no artificial one, the dt = auto cap */
+        p.solver = SPH_DFSPH;
+        p.mu = 0.001;
+        p.alpha = 0;
+        p.max_density_error = 1e-3;
+        p.max_divergence_error = 1e-3;
+        p.max_iterations = 300;
+        p.dt_fixed = sph_dfsph_dt_max(&p);
+    }
     int side = (int)lround(pow(particles, 1.0 / dim));
     if (side < 2)
         side = 2;
@@ -128,14 +140,18 @@ int bench_main(int argc, char **argv)
             return 1;
         }
     memset(s->phase_seconds, 0, sizeof s->phase_seconds);
-    double t0 = util_now();
-    for (int k = 0; k < steps; k++)
+    double t0 = util_now(), its = 0;
+    for (int k = 0; k < steps; k++) {
         if (sph_step(s, p.dt_fixed, err, sizeof err)) {
             fprintf(stderr, "fluid bench: %s\n", err);
             sph_destroy(s);
             return 1;
         }
+        its += s->dfsph.density_iterations + s->dfsph.divergence_iterations;
+    }
     double wall = util_now() - t0;
+    /* time to solution: wall seconds per simulated second at this dt */
+    double per_sim = wall / (steps * p.dt_fixed);
     struct sph_stats st;
     sph_stats(s, NULL, NULL, &st);
     double pss = (double)n * steps / wall;
@@ -146,18 +162,27 @@ int bench_main(int argc, char **argv)
                "\"neighbours\": \"%s\", \"particle_steps_per_second\": %.6g, "
                "\"mean_neighbours\": %.4g, \"boundary_particles\": %d, "
                "\"mean_boundary_neighbours\": %.4g, \"ms_per_step\": %.4g, "
-               "\"bytes_per_particle\": %.4g, \"phase_ms\": {",
+               "\"bytes_per_particle\": %.4g, \"solver\": \"%s\", \"dt\": %.6g, "
+               "\"wall_seconds_per_simulated_second\": %.6g, \"iterations_per_step\": %.4g, "
+               "\"phase_ms\": {",
                n, steps, threads, dim, brute ? "brute" : "grid", pss, st.mean_neighbours,
                s->B.n, st.mean_boundary_neighbours,
-               1e3 * wall / steps, sph_bytes_per_particle(s));
+               1e3 * wall / steps, sph_bytes_per_particle(s), dfsph ? "dfsph" : "mueller",
+               p.dt_fixed, per_sim, dfsph ? its / steps : 0.0);
         for (int i = 0; i < PH_COUNT; i++)
             printf("%s\"%s\": %.4g", i ? ", " : "", names[i], 1e3 * s->phase_seconds[i] / steps);
         printf("}}\n");
     } else {
         printf("fluid bench: %dD dam-break block, %d particles, %d steps, %d thread%s, %s "
-               "neighbours\n",
-               dim, n, steps, threads, threads > 1 ? "s" : "", brute ? "brute-force" : "grid");
+               "neighbours, solver %s\n",
+               dim, n, steps, threads, threads > 1 ? "s" : "", brute ? "brute-force" : "grid",
+               dfsph ? "dfsph" : "mueller");
         printf("  particle-steps per second  %.3g\n", pss);
+        printf("  dt                         %.3g ms (%s)\n", 1e3 * p.dt_fixed,
+               dfsph ? "the dt = auto cap, 0.08 sqrt(s / g)" : "0.25 h / c");
+        printf("  wall s per simulated s     %.1f\n", per_sim);
+        if (dfsph)
+            printf("  solver iterations per step %.2f (density + divergence)\n", its / steps);
         printf("  ms per step                %.2f\n", 1e3 * wall / steps);
         printf("  mean neighbours            %.1f fluid + %.1f boundary (%d boundary particles, "
                "not counted in particle-steps)\n",

@@ -36,7 +36,7 @@ static const struct {
               "                  [-o DIR] [--jobs N] [--set ...] [--no-video] [--quiet]\n"},
     {"study", "  fluid study STUDY [--jobs N] [--no-video]   a shipped study (scenes/studies/)\n"},
     {"bench", "  fluid bench [--dim 2|3] [--particles N] [--steps K] [--threads N]\n"
-              "              [--neighbours grid|brute] [--json]\n"},
+              "              [--solver mueller|dfsph] [--neighbours grid|brute] [--json]\n"},
     {"verify", "  fluid verify [SCENE...] [--set ...]  verification cases against their analytic\n"
                "                  answers (default: scenes/verification/*.scene); prints a table\n"},
     {"keys", "  fluid keys [--markdown|--man]     every scene key, with units and defaults\n"},

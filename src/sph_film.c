@@ -487,7 +487,9 @@ int sph_film_draw(struct sph_film *f, struct render *r, struct frame_hud *hud,
     struct sph_stats st;
     sph_stats(s, sc->probe.present ? sc->probe.min : NULL, sc->probe.present ? sc->probe.max : NULL,
               &st);
-    snprintf(hud->title, sizeof hud->title, "%s - SPH, %dD", sc->scene.name, dim);
+    snprintf(hud->title, sizeof hud->title, "%s - SPH (%s), %dD", sc->scene.name,
+             sc->fluid.solver == SPH_DFSPH ? "DFSPH, incompressible" : "Mueller, weakly compressible",
+             dim);
     overlay_line(hud, "t = %.3f s   (%ld steps, dt %.2e s)", s->t, s->steps, s->dt_last);
     overlay_line(hud, "particles %d   removed %ld", P->n, s->removed_domain + s->removed_sink);
     overlay_line(hud, "density error max %.2f%%  mean %.2f%%", 100 * st.density_error_max,
