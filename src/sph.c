@@ -1364,13 +1364,17 @@ void sph_stats(const struct sph *s, const double *probe_lo, const double *probe_
         st->momentum[1] += m * P->vy[i];
         st->momentum[2] += m * P->vz[i];
         v2max = fmax(v2max, v2);
-        st->front_x = fmax(st->front_x, P->x[i]);
+        /* the front: the largest x of the liquid, not of the spray ahead
+         * of it (particles with less than half a lattice's support) */
+        double sup = sph_support(s, i);
+        if (sup >= 0.5 * s->lattice_neighbours || s->steps == 0) /* (no neighbours yet) */
+            st->front_x = fmax(st->front_x, P->x[i]);
         nb += P->nnb[i];
         nbb += P->bnb[i];
         /* full support: its fluid neighbours plus the share of the kernel
          * the walls cover (rho_wall / rho0 of a lattice's neighbours), so
          * that particles at walls, corners and edges count too */
-        if (sph_support(s, i) >= full) {
+        if (sup >= full) {
             double e = fabs(P->rho[i] - rho0) / rho0;
             st->density_error_max = fmax(st->density_error_max, e);
             err_sum += e;
@@ -1388,7 +1392,7 @@ void sph_stats(const struct sph *s, const double *probe_lo, const double *probe_
     st->density_error_mean = nfull ? err_sum / nfull : 0;
     st->mean_neighbours = P->n ? (double)nb / P->n : 0;
     st->mean_boundary_neighbours = P->n ? (double)nbb / P->n : 0;
-    if (P->n == 0)
+    if (P->n == 0 || st->front_x == -HUGE_VAL)
         st->front_x = NAN;
     st->level = probe_lo ? lo[1] + in_probe * (m / rho0) / area : NAN;
     st->min_pair_distance = s->min_pair_distance;

@@ -590,7 +590,7 @@ static int sph_scene_plots(void *self, const struct record_series *ts, const cha
     const char *name = ss->sc->scene.name;
     int rc = 0;
     snprintf(path, sizeof path, "%s/front.png", dir);
-    snprintf(title, sizeof title, "%s: front position (largest x of the fluid)", name);
+    snprintf(title, sizeof title, "%s: front position (largest x of the liquid, spray excluded)", name);
     rc |= ss->sc->verify.kind == VERIFY_DAM_BREAK
               ? plot_front_vs_experiments(ss, ts, title, path)
               : plot_columns(ts, C_FRONT, title, "front x (m)", path, -1, NULL, NULL);

@@ -203,19 +203,20 @@ static void test_sigint(void **state)
 
 /* kill -9 after a checkpoint, then fluid resume: the time series and the
  * final particles byte for byte those of an uninterrupted run. */
-static void test_kill_and_resume(void **state)
+/* Run scene for 0.8 s into dir/ref; run it again into dir/cut with
+ * checkpoints, SIGKILL it a few frames past the first one, resume it: the
+ * time series and the final state must be bitwise those of the reference. */
+static void kill_resume_equal(const char *scene, const char *dir, char *cut, size_t cutcap)
 {
-    (void)state;
-    char dir[128], ref[300], cut[300], log[300], probe[400];
-    temp_dir(dir, sizeof dir);
+    char ref[300], log[300], probe[400];
     snprintf(ref, sizeof ref, "%s/ref", dir);
-    snprintf(cut, sizeof cut, "%s/cut", dir);
+    snprintf(cut, cutcap, "%s/cut", dir);
     snprintf(log, sizeof log, "%s/log", dir);
     const char *dur = "scene.duration=0.8";
-    assert_int_equal(run_fluid(NULL, 0, "run", "dam_break_2d", "-o", ref, "--no-video", "--vtk",
+    assert_int_equal(run_fluid(NULL, 0, "run", scene, "-o", ref, "--no-video", "--vtk",
                                "--quiet", "--set", dur, NULL),
                      0);
-    pid_t pid = spawn_fluid(log, "run", "dam_break_2d", "-o", cut, "--no-video", "--vtk", "--set",
+    pid_t pid = spawn_fluid(log, "run", scene, "-o", cut, "--no-video", "--vtk", "--set",
                             dur, "--set", "output.checkpoint=0.05", NULL);
     snprintf(probe, sizeof probe, "%s/checkpoint.fluid", cut);
     assert_true(wait_for(probe, pid));
@@ -242,6 +243,28 @@ static void test_kill_and_resume(void **state)
     assert_non_null(tb);
     assert_string_equal(ta, tb); /* the final state */
     free(ta), free(tb);
+}
+
+/* DFSPH carries its warm start and dt scale in the checkpoint: without
+ * them the resumed run would solve from another start. */
+static void test_kill_and_resume_dfsph(void **state)
+{
+    (void)state;
+    char dir[128], cut[300];
+    temp_dir(dir, sizeof dir);
+    kill_resume_equal("dam_break_2d_dfsph", dir, cut, sizeof cut);
+    assert_summary(cut, "ok", NULL);
+    rm_rf(dir);
+}
+
+static void test_kill_and_resume(void **state)
+{
+    (void)state;
+    char dir[128], cut[300], log[300], probe[400], err[4096];
+    temp_dir(dir, sizeof dir);
+    snprintf(log, sizeof log, "%s/log", dir);
+    const char *dur = "scene.duration=0.8";
+    kill_resume_equal("dam_break_2d", dir, cut, sizeof cut);
     assert_summary(cut, "ok", NULL);
     snprintf(probe, sizeof probe, "%s/checkpoint.fluid", cut);
     assert_false(path_exists(probe)); /* finished: nothing left to resume */
@@ -249,7 +272,7 @@ static void test_kill_and_resume(void **state)
     assert_non_null(strstr(err, "has no checkpoint"));
 
     /* A changed scene is refused. */
-    pid = spawn_fluid(log, "run", "dam_break_2d", "-o", cut, "--no-video", "--set", dur, "--set",
+    pid_t pid = spawn_fluid(log, "run", "dam_break_2d", "-o", cut, "--no-video", "--set", dur, "--set",
                       "output.checkpoint=0.05", NULL);
     snprintf(probe, sizeof probe, "%s/checkpoint.fluid", cut);
     assert_true(wait_for(probe, pid));
@@ -489,6 +512,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_sigint),
         cmocka_unit_test(test_kill_and_resume),
+        cmocka_unit_test(test_kill_and_resume_dfsph),
         cmocka_unit_test(test_broken_video_refused),
         cmocka_unit_test(test_unwritable_plots_fail),
         cmocka_unit_test(test_refused_requests),

@@ -241,7 +241,8 @@ struct sph_stats {
                                    neighbours plus the walls' share of the kernel) */
     double density_error_mean;
     double v_max;
-    double front_x;             /* m, largest x of the fluid */
+    double front_x;             /* m, largest x of the liquid: of the particles with at
+                                   least half a lattice's support (spray excluded) */
     double level;               /* m, probe level (NAN without a probe) */
     double mean_neighbours;     /* fluid neighbours per particle */
     double mean_boundary_neighbours; /* boundary particles per fluid particle */
