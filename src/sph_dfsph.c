@@ -221,26 +221,32 @@ static int build_pairs(struct sph *s)
     return 0;
 }
 
-/* The rate of density change D rho_i / Dt = sum_j (v_i - v_j) . g_ij + v_i .
- * B_i (static walls). */
-static void density_rate(struct sph *s, double *rate)
+/* The SPH divergence of a vector field f, as the rate of density change it
+ * would cause: out_i = sum_j (f_i - f_j) . g_ij + f_i . B_i (static walls).
+ * f = v: D rho_i / Dt; f = the pressure accelerations: their effect. */
+static void pair_divergence(struct sph *s, const double *fx, const double *fy, const double *fz,
+                            double *out)
 {
-    const struct sph_particles *P = &s->P;
     const struct sph_dfsph *d = &s->dfsph;
-    const int n = P->n;
-    const double *vx = P->vx, *vy = P->vy, *vz = P->vz, *bs = d->bsum;
+    const int n = s->P.n;
+    const double *bs = d->bsum;
     const float *gv = d->g;
     const int *nj = d->nj;
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < n; i++) {
-        double r = vx[i] * bs[3 * i] + vy[i] * bs[3 * i + 1] + vz[i] * bs[3 * i + 2];
+        double r = fx[i] * bs[3 * i] + fy[i] * bs[3 * i + 1] + fz[i] * bs[3 * i + 2];
         for (size_t q = d->off[i], e = q + (size_t)d->cnt[i]; q < e; q++) {
             int j = nj[q];
-            r += (vx[i] - vx[j]) * gv[3 * q] + (vy[i] - vy[j]) * gv[3 * q + 1] +
-                 (vz[i] - vz[j]) * gv[3 * q + 2];
+            r += (fx[i] - fx[j]) * gv[3 * q] + (fy[i] - fy[j]) * gv[3 * q + 1] +
+                 (fz[i] - fz[j]) * gv[3 * q + 2];
         }
-        rate[i] = r;
+        out[i] = r;
     }
+}
+
+static void density_rate(struct sph *s, double *rate)
+{
+    pair_divergence(s, s->P.vx, s->P.vy, s->P.vz, rate);
 }
 
 /* The pressure accelerations of the stiffnesses pr (p / rho^2) into P->ax,
@@ -265,26 +271,9 @@ static void pressure_accel(struct sph *s, const double *pr)
     }
 }
 
-/* The rate of density change the accelerations in P->ax, ay, az would
- * cause: sum_j (a_i - a_j) . g_ij + a_i . B_i. */
 static void accel_divergence(struct sph *s, double *out)
 {
-    const struct sph_particles *P = &s->P;
-    const struct sph_dfsph *d = &s->dfsph;
-    const int n = P->n;
-    const double *ax = P->ax, *ay = P->ay, *az = P->az, *bs = d->bsum;
-    const float *gv = d->g;
-    const int *nj = d->nj;
-#pragma omp parallel for schedule(static)
-    for (int i = 0; i < n; i++) {
-        double r = ax[i] * bs[3 * i] + ay[i] * bs[3 * i + 1] + az[i] * bs[3 * i + 2];
-        for (size_t q = d->off[i], e = q + (size_t)d->cnt[i]; q < e; q++) {
-            int j = nj[q];
-            r += (ax[i] - ax[j]) * gv[3 * q] + (ay[i] - ay[j]) * gv[3 * q + 1] +
-                 (az[i] - az[j]) * gv[3 * q + 2];
-        }
-        out[i] = r;
-    }
+    pair_divergence(s, s->P.ax, s->P.ay, s->P.az, out);
 }
 
 /* One solve (see the top): the stiffnesses pr_i >= 0 such that the pressure

@@ -5,7 +5,7 @@
  * cannot converge stops the run with a message, threads do not change the
  * run; and the dam-break comparison against the experiments.
  */
-#include "helpers.h"
+#include "sph_helpers.h"
 
 #include <omp.h>
 
@@ -14,24 +14,6 @@
 #include "fluid/sph.h"
 #include "fluid/sph_scene.h"
 
-static struct sph *scene_sim(const char *text, struct scene *sc)
-{
-    char path[256];
-    write_temp(path, sizeof path, ".scene", text);
-    struct scene_error err;
-    int rc = scene_load(sc, path, NULL, 0, &err);
-    remove(path);
-    if (rc) {
-        print_error("%s\n", err.msg);
-        fail();
-    }
-    char e2[512];
-    struct sph *s = sph_create_from_scene(sc, e2, sizeof e2);
-    if (!s)
-        print_error("%s\n", e2);
-    assert_non_null(s);
-    return s;
-}
 
 static const char column[] =
     "[scene]\nname = column\nkind = sph\ndim = 2\nduration = 2\ngravity = 0 -9.81\n"

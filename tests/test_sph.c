@@ -4,7 +4,7 @@
  * hydrostatic pressure, collider responses, thread-count independence and
  * the instability detector.
  */
-#include "helpers.h"
+#include "sph_helpers.h"
 
 #include <omp.h>
 
@@ -528,25 +528,6 @@ static void test_collider_responses(void **state)
     assert_true(collider_phi(&c, out) < 0);
 }
 
-/* Run a scene file in memory, return the sim (caller destroys). */
-static struct sph *scene_sim(const char *text, struct scene *sc)
-{
-    char path[256];
-    write_temp(path, sizeof path, ".scene", text);
-    struct scene_error err;
-    int rc = scene_load(sc, path, NULL, 0, &err);
-    remove(path);
-    if (rc) {
-        print_error("%s\n", err.msg);
-        fail();
-    }
-    char e2[512];
-    struct sph *s = sph_create_from_scene(sc, e2, sizeof e2);
-    if (!s)
-        print_error("%s\n", e2);
-    assert_non_null(s);
-    return s;
-}
 
 static void test_hydrostatic_column(void **state)
 {
