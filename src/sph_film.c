@@ -494,6 +494,10 @@ int sph_film_draw(struct sph_film *f, struct render *r, struct frame_hud *hud,
     overlay_line(hud, "particles %d   removed %ld", P->n, s->removed_domain + s->removed_sink);
     overlay_line(hud, "density error max %.2f%%  mean %.2f%%", 100 * st.density_error_max,
                  100 * st.density_error_mean);
+    if (s->prm.solver == SPH_DFSPH) /* what the pressure solve reached this step */
+        overlay_line(hud, "compression %.3f%% after %d + %d iterations",
+                     100 * s->dfsph.density_error, s->dfsph.density_iterations,
+                     s->dfsph.divergence_iterations);
     overlay_line(hud, "front x = %.3f m   v max = %.2f m/s", st.front_x, st.v_max);
     if (tank && tank->present) {
         overlay_line(hud, "level %.3f m   Torricelli %.3f m", tank->level,
