@@ -145,10 +145,42 @@ static void test_tower_film(void **state)
     assert_int_equal(system(cmd), 0);
 }
 
+/* The README's key table is `fluid keys --markdown`, word for word: a key
+ * added without regenerating it fails here (the solver keys once went
+ * missing from it). */
+static void test_readme_keys_current(void **state)
+{
+    (void)state;
+    const char *bin = getenv("FLUID_BIN") ? getenv("FLUID_BIN") : "build/fluid";
+    char cmd[512];
+    snprintf(cmd, sizeof cmd, "%s keys --markdown", bin);
+    FILE *p = popen(cmd, "r");
+    assert_non_null(p);
+    size_t cap = 1 << 20, n = 0;
+    char *out = malloc(cap);
+    assert_non_null(out);
+    size_t got;
+    while ((got = fread(out + n, 1, cap - 1 - n, p)) > 0)
+        n += got;
+    out[n] = '\0';
+    assert_int_equal(pclose(p), 0);
+    while (n > 0 && out[n - 1] == '\n')
+        out[--n] = '\0';
+    char *readme = read_all("README.md");
+    assert_non_null(readme);
+    if (!strstr(readme, out)) {
+        print_error("README.md's key table differs from `fluid keys --markdown`: regenerate it\n");
+        fail();
+    }
+    free(readme);
+    free(out);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_help_version),
+        cmocka_unit_test(test_readme_keys_current),
         cmocka_unit_test(test_bad_scene_exits_2_and_writes_nothing),
         cmocka_unit_test(test_tower_run_outputs),
         cmocka_unit_test(test_tower_film),
