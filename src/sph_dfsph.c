@@ -29,11 +29,12 @@
  *   pr_i <- max(0, pr_i - omega r_i alpha_i / dt^k),   r_i = source_i - dt^k A(pr)_i,
  * with omega = 1/2: the paper's per-particle kappa_i = (rho*_i - rho0)
  * alpha_i / dt^2 (eq. 9) is its first sweep.  This is the form SPlisHSPlasH
- * uses today (a projected Jacobi, as in IISPH), not the paper's sum of
- * clamped increments: measured here, the clamped increments never lower a
- * stiffness that overshoots, and a 0.4 m column at rest kept 1 J/m of
- * kinetic energy.  Only compression is corrected (pr >= 0): a free surface
- * is never pulled together.  The velocities change once, by dt a(pr), after
+ * uses today (a projected Jacobi on the pressure, as in IISPH), not the
+ * paper's sum of clamped increments, which can only raise a stiffness.
+ * (Both release the same ~1 J/m from a 0.4 m column started on a square
+ * lattice: the lattice rearranges under gravity, whatever the solver.)
+ * Only compression is corrected (pr >= 0): a free surface is never pulled
+ * together.  The velocities change once, by dt a(pr), after
  * the last sweep.
  *
  * Kernels: the density and the solves use the cubic spline (kernels.h), the
