@@ -738,6 +738,9 @@ static int sph_scene_save(void *self, struct ckpt *c)
     CKPT_PUT(c, ss->mean_nb_sum);
     CKPT_PUT(c, ss->nsamples_taken);
     CKPT_PUT(c, ss->t_front_far);
+    CKPT_PUT(c, ss->dens_it_sum);
+    CKPT_PUT(c, ss->div_it_sum);
+    CKPT_PUT(c, ss->dfsph_samples);
     CKPT_PUT(c, ss->tank); /* plain data */
     const double *times;
     int frames = vtk_series_frames(ss->vtk, &times);
@@ -754,6 +757,9 @@ static int sph_scene_load(void *self, struct ckpt *c)
     CKPT_GET(c, ss->mean_nb_sum);
     CKPT_GET(c, ss->nsamples_taken);
     CKPT_GET(c, ss->t_front_far);
+    CKPT_GET(c, ss->dens_it_sum);
+    CKPT_GET(c, ss->div_it_sum);
+    CKPT_GET(c, ss->dfsph_samples);
     CKPT_GET(c, ss->tank);
     size_t frames = 0;
     double *times = ckpt_get_array(c, &frames, sizeof *times, 100000000);

@@ -254,6 +254,23 @@ static void test_kill_and_resume_dfsph(void **state)
     temp_dir(dir, sizeof dir);
     kill_resume_equal("dam_break_2d_dfsph", dir, cut, sizeof cut);
     assert_summary(cut, "ok", NULL);
+    /* the summary's solver means span the whole run, across the kill */
+    const char *keys[] = {"\"density_iterations_mean\"", "\"divergence_iterations_mean\""};
+    char a[400], b[400];
+    snprintf(a, sizeof a, "%s/ref/summary.json", dir);
+    snprintf(b, sizeof b, "%s/summary.json", cut);
+    char *ta = read_all(a), *tb = read_all(b);
+    assert_non_null(ta);
+    assert_non_null(tb);
+    for (int k = 0; k < 2; k++) {
+        const char *x = strstr(ta, keys[k]), *y = strstr(tb, keys[k]);
+        assert_non_null(x);
+        assert_non_null(y);
+        size_t lx = strcspn(x, ","), ly = strcspn(y, ",");
+        assert_int_equal(lx, ly);
+        assert_memory_equal(x, y, lx);
+    }
+    free(ta), free(tb);
     rm_rf(dir);
 }
 
