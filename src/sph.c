@@ -189,7 +189,6 @@ struct sph *sph_create(const struct sph_params *prm, const double lo[3], const d
     }
     s->a_max = vnorm3(prm->g);
     s->walls = prm->boundary == SPH_BOUNDARY_IMPLICIT;
-    s->dfsph_warm = 1;
     s->dfsph.dt_scale = 1.0;
     s->pressure_forces = prm->solver == SPH_MUELLER;
     if (s->walls)

@@ -304,8 +304,7 @@ static int solve(struct sph *s, double dt, int divergence, double *final)
     for (int i = 0; i < n; i++) {
         double e; /* compression predicted without pressure (rate or density) */
         if (divergence) {
-            double nb = P->nnb[i] + s->lattice_neighbours * P->rho_wall[i] / rho0;
-            e = nb < sparse ? 0.0 : fmax(src[i], 0.0);
+            e = sph_support(s, i) < sparse ? 0.0 : fmax(src[i], 0.0);
             src[i] = -e;
         } else {
             e = P->rho[i] + dt * src[i] - rho0;
@@ -326,7 +325,7 @@ static int solve(struct sph *s, double dt, int divergence, double *final)
         else if (e <= 0)
             pr[i] = 0.0;
         else
-            pr[i] = s->dfsph_warm ? 0.5 * pr[i] : e * d->alpha[i] / tk;
+            pr[i] = 0.5 * pr[i];
     }
     double err = 0;
     int it = 0;
@@ -338,10 +337,8 @@ static int solve(struct sph *s, double dt, int divergence, double *final)
         for (int i = 0; i < n; i++) {
             /* residual: the compression left (< 0) or the expansion (> 0) */
             double r = src[i] - tk * ap[i];
-            if (divergence && src[i] == 0) {
-                double nb = P->nnb[i] + s->lattice_neighbours * P->rho_wall[i] / rho0;
-                r = nb < sparse ? 0.0 : r;
-            }
+            if (divergence && src[i] == 0 && sph_support(s, i) < sparse)
+                r = 0.0;
             /* relaxed Jacobi (omega = 1/2), projected onto pr >= 0: a free
              * surface is never pulled together */
             pr[i] = fmax(pr[i] - 0.5 * r * d->alpha[i] / tk, 0.0);

@@ -148,7 +148,6 @@ struct sph {
     double min_pair_distance; /* m, smallest fluid-fluid distance seen by a density pass */
     double visc_lattice;      /* lattice factor of the viscosity Laplacian (see below) */
     int pressure_forces;      /* the force pass applies the pressure terms (mueller) */
-    int dfsph_warm;           /* warm-start the dfsph solves */
     struct sph_dfsph dfsph;
     double wall_F[SPH_WALL_TABLE + 1]; /* F(d): kernel fraction beyond a wall at d */
     /* evolution */
