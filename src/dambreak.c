@@ -103,3 +103,12 @@ int dambreak_geometry(const struct scene *sc, struct dambreak_geometry *geo, cha
     }
     return 0;
 }
+
+void dambreak_front_errors(const struct dambreak_geometry *geo, const double *t,
+                           const double *front, int n, double err[3], int used[3])
+{
+    for (int k = 0; k < 3; k++)
+        err[k] = dambreak_front_error(k == 0 ? DAMBREAK_KOSHIZUKA_OKA : DAMBREAK_MARTIN_MOYCE, t,
+                                      front, n, geo->x0, geo->L, geo->g,
+                                      k == 2 ? DAMBREAK_MM_LEAD : 0.0, geo->z_max, &used[k]);
+}

@@ -437,13 +437,7 @@ static void sph_scene_finalize(void *self, struct record_series *ts)
         if (t && x) {
             for (int r = 0; r < n; r++)
                 t[r] = record_series_get(ts, r, C_T), x[r] = record_series_get(ts, r, C_FRONT);
-            const int which[3] = {DAMBREAK_KOSHIZUKA_OKA, DAMBREAK_MARTIN_MOYCE,
-                                  DAMBREAK_MARTIN_MOYCE};
-            for (int k = 0; k < 3; k++)
-                ss->front_err[k] =
-                    dambreak_front_error(which[k], t, x, n, geo.x0, geo.L, geo.g,
-                                         k == 2 ? DAMBREAK_MM_LEAD : 0.0, geo.z_max,
-                                         &ss->front_used[k]);
+            dambreak_front_errors(&geo, t, x, n, ss->front_err, ss->front_used);
         }
         free(t);
         free(x);

@@ -226,10 +226,7 @@ static int case_dam_break(const struct scene *sc, struct sph *s, struct verify_r
     }
     int used[3];
     double e[3];
-    for (int k = 0; k < 3; k++)
-        e[k] = dambreak_front_error(k == 0 ? DAMBREAK_KOSHIZUKA_OKA : DAMBREAK_MARTIN_MOYCE, t,
-                                    x, n, geo.x0, geo.L, geo.g, k == 2 ? DAMBREAK_MM_LEAD : 0.0,
-                                    geo.z_max, &used[k]);
+    dambreak_front_errors(&geo, t, x, n, e, used);
     char q[100];
     snprintf(q, sizeof q, "front vs Koshizuka and Oka 1996, mean of %d points", used[0]);
     row(&rows[0], sc->scene.name, q, e[0], 0.0, 0.03, 1);

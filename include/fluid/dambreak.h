@@ -42,4 +42,11 @@ struct dambreak_geometry {
 int dambreak_geometry(const struct scene *sc, struct dambreak_geometry *geo, char *err,
                       size_t cap);
 
+/* The three comparisons every report makes of a front (t[k], front[k], n
+ * samples) with a geometry: err[0] against Koshizuka and Oka, err[1]
+ * against Martin and Moyce, err[2] against Martin and Moyce with their lead
+ * removed; used[k] the points compared. */
+void dambreak_front_errors(const struct dambreak_geometry *geo, const double *t,
+                           const double *front, int n, double err[3], int used[3]);
+
 #endif
