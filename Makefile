@@ -155,6 +155,7 @@ test-plain: $(TESTS) $(BUILD)/fluid
 bench: $(BUILD)/fluid
 	$(BUILD)/fluid bench --dim 3 --particles 100000 --steps 50 --threads 2
 	$(BUILD)/fluid bench --dim 2 --particles 100000 --steps 50 --threads 2
+	$(BUILD)/fluid bench --dim 3 --particles 100000 --steps 20 --threads 2 --solver dfsph
 
 # Verification cases against analytic answers (scenes/verification/); the
 # table is the README's "Verification" section.
