@@ -1385,12 +1385,21 @@ int sph_advance(struct sph *s, double t_end, char *err, size_t cap)
             double cl, fl, vl;
             dt = sph_dt_limits(s, &cl, &fl, &vl);
         }
-        /* Land exactly on t_end; avoid a sliver of a last step. */
+        /* Land exactly on t_end in equal steps: the n = ceil(left / dt)
+         * steps left share the time evenly (recomputed each step, as dt
+         * follows the flow).  A short last step instead (a third of dt, as
+         * before) made the divergence-free solver remove its residual
+         * compression over a third of the time, at nine times the pressure:
+         * every frame and every sample then landed on a pressure spike
+         * (measured on hydrostatic_3d_dfsph: the bottom pressure read 38% high
+         * at the samples, 4% averaged over the steps). */
         double left = t_end - s->t;
-        if (dt >= left * (1 - 1e-9))
+        if (dt >= left * (1 - 1e-9)) {
             dt = left;
-        else if (dt > 0.75 * left)
-            dt = 0.5 * left; /* two even steps rather than one and a sliver */
+        } else {
+            double steps = ceil(left / dt * (1 - 1e-9));
+            dt = left / steps;
+        }
         if (!(dt > 0)) {
             snprintf(err, cap, "time step collapsed to %g s at t = %g s", dt, s->t);
             return -1;

@@ -10,9 +10,15 @@
  *                N s^d / floor area, the density of the particles within 1.5
  *                spacings of every submerged corner and edge of the box
  *                against rho0, and the smallest fluid-fluid distance.
- *                Pressures and densities are averaged over the last 20% of
- *                the run (ten snapshots): single particles of a weakly
- *                compressible fluid carry pressure noise of k |drho|.
+ *                The pressure is fitted over the particles two kernel radii
+ *                from the walls, the floor and the surface (fit_pressure),
+ *                and the slope is compared with rho g, rho those particles'
+ *                mean density (a weakly compressible column is denser than
+ *                rho0).  Pressures and densities are averaged over the last
+ *                20% of the run (100 samples, TANK_SAMPLES): single
+ *                particles of a weakly compressible fluid carry pressure
+ *                noise of k |drho|, single steps of the divergence-free
+ *                solver the breathing of the column within its tolerance.
  *   still_water  the same tank: its largest particle speed at the end
  *                against 0.01 sqrt(g H) (spurious currents).
  *   poiseuille   a channel between two parallel planes, periodic along the
@@ -57,6 +63,12 @@
 #include "fluid/util.h"
 
 #define SNAPSHOTS 10     /* averaged over the last 20% of the run */
+/* the tanks' pressure fit: about one sample every three steps of the last
+ * 20% (measured on hydrostatic_3d_dfsph: single steps of the divergence-
+ * free solver scatter the interior pressure by 31% (standard deviation) as
+ * the column breathes within max_density_error; ten snapshots then left the
+ * bottom pressure 38% off where the average over 300 steps is 4% off) */
+#define TANK_SAMPLES 100
 #define SAMPLES 100      /* kinetic energy samples (Taylor-Green) */
 #define MIN_PAIR_FRACTION 0.25 /* documented bound: min_pair_distance / spacing */
 
@@ -81,28 +93,36 @@ static const struct collider *container(const struct sph *s)
     return NULL;
 }
 
-/* Least squares p = a + b y over the interior particles of a tank. */
+/* Least squares p = a + b y over the interior particles of a tank: two
+ * kernel radii from the side walls, the floor and the nominal free surface
+ * H, where the kernel is whole.  (The rows next to a wall carry the
+ * boundary's truncation error: measured on hydrostatic_2d_dfsph averaged
+ * over 600 steps, the first row 1.73 times rho0 g depth and the second 0.85
+ * times, with the rows above within 1.4%; the bottom pressure is the fit
+ * extrapolated to the floor, as a wall pressure is in Adami et al. 2012.) */
 static int fit_pressure(const struct sph *s, const struct collider *box, double H, double *a,
-                        double *b)
+                        double *b, double *rho)
 {
     const struct sph_particles *P = &s->P;
-    double h = s->prm.h, sy = 0, sp = 0, syy = 0, syp = 0;
+    double h = s->prm.h, sy = 0, sp = 0, syy = 0, syp = 0, sr = 0;
     int m = 0, dim = s->prm.dim;
     for (int i = 0; i < P->n; i++) {
         double x[3] = {P->x[i], P->y[i], P->z[i]};
-        int in = x[1] < box->lo[1] + H - 2 * h;
+        int in = x[1] < box->lo[1] + H - 2 * h && x[1] > box->lo[1] + 2 * h;
         for (int d = 0; d < dim; d++)
             if (d != 1)
                 in &= x[d] > box->lo[d] + 2 * h && x[d] < box->hi[d] - 2 * h;
         if (!in)
             continue;
         sy += x[1], sp += P->p[i], syy += x[1] * x[1], syp += x[1] * P->p[i];
+        sr += P->rho[i];
         m++;
     }
     if (m < 10)
         return -1;
     *b = (m * syp - sy * sp) / (m * syy - sy * sy);
     *a = (sp - *b * sy) / m;
+    *rho = sr / m;
     return 0;
 }
 
@@ -170,21 +190,30 @@ static int case_tank(const struct scene *sc, struct sph *s, int kind, struct ver
             area *= box->hi[d] - box->lo[d];
     double H = s->P.n * pow(s->prm.spacing, dim) / area;
     double T = sc->scene.duration, t0 = 0.8 * T;
-    if (run_to(s, t0, err, cap))
-        return -1;
-    double sa = 0, sb = 0, corner = 0, vmax = 0;
-    int ncorner = 0, fits = 0;
-    for (int k = 1; k <= SNAPSHOTS; k++) {
-        if (run_to(s, t0 + (T - t0) * k / SNAPSHOTS, err, cap))
+    char q[96];
+    if (kind == VERIFY_STILL_WATER) {
+        if (run_to(s, T, err, cap))
             return -1;
         struct sph_stats st;
         sph_stats(s, NULL, NULL, &st);
-        vmax = st.v_max;
+        snprintf(q, sizeof q, "max speed after %g s (m/s), bound 0.01 sqrt(g H)", T);
+        row(&rows[0], name, q, st.v_max, 0.0, 0.01 * sqrt(g * H), 1);
+        return 1;
+    }
+    if (run_to(s, t0, err, cap))
+        return -1;
+    double sa = 0, sb = 0, srho = 0, corner = 0;
+    int ncorner = 0, fits = 0;
+    const int ns = TANK_SAMPLES;
+    for (int k = 1; k <= ns; k++) {
+        if (run_to(s, t0 + (T - t0) * k / ns, err, cap))
+            return -1;
         sph_update_density(s);
-        double a, b;
-        if (fit_pressure(s, box, H, &a, &b) == 0) {
+        double a, b, rho;
+        if (fit_pressure(s, box, H, &a, &b, &rho) == 0) {
             sa += a + b * box->lo[1];
             sb += -b;
+            srho += rho;
             fits++;
         }
         int c;
@@ -192,18 +221,18 @@ static int case_tank(const struct scene *sc, struct sph *s, int kind, struct ver
         corner += isnan(e) ? 0 : e;
         ncorner = c;
     }
-    char q[96];
-    if (kind == VERIFY_STILL_WATER) {
-        snprintf(q, sizeof q, "max speed after %g s (m/s), bound 0.01 sqrt(g H)", T);
-        row(&rows[0], name, q, vmax, 0.0, 0.01 * sqrt(g * H), 1);
-        return 1;
-    }
-    row(&rows[0], name, "slope of p(depth) (Pa/m) vs rho0 g", fits ? sb / fits : NAN, rho0 * g,
-        0.01, 0);
+    /* dp/depth = rho g with the fitted particles' own density: a weakly
+     * compressible column is denser than rho0 (by 2% on average at c = 10
+     * m/s); the bottom pressure is the column's weight per area, rho0 g H,
+     * whatever the compression */
+    double rho_fit = fits ? srho / fits : rho0;
+    snprintf(q, sizeof q, "slope of p(depth) (Pa/m) vs rho g, rho = %.5g (fitted particles)",
+             rho_fit);
+    row(&rows[0], name, q, fits ? sb / fits : NAN, rho_fit * g, 0.01, 0);
     snprintf(q, sizeof q, "bottom pressure (Pa) vs rho0 g H, H = %.4g m", H);
     row(&rows[1], name, q, fits ? sa / fits : NAN, rho0 * g * H, 0.02, 0);
     snprintf(q, sizeof q, "corner/edge density / hydrostatic (kg/m^3, %d particles)", ncorner);
-    row(&rows[2], name, q, rho0 * (1 + corner / SNAPSHOTS), rho0, 0.02, 0);
+    row(&rows[2], name, q, rho0 * (1 + corner / ns), rho0, 0.02, 0);
     snprintf(q, sizeof q, "min_pair_distance / spacing (bound %.2f)", MIN_PAIR_FRACTION);
     double mp = s->min_pair_distance / s->prm.spacing;
     row(&rows[3], name, q, mp, MIN_PAIR_FRACTION, 0, 1);

@@ -66,6 +66,37 @@ static void test_column_at_rest(void **state)
     sph_destroy(s);
 }
 
+/* Frames land in equal steps: the steps up to a frame time share it evenly
+ * (sph_advance), so the landing step is as long as the others.  Before, it
+ * took what was left (a third to the whole of a step): the solve then
+ * removed its residual compression in that sliver of time, at up to nine
+ * times the pressure, and every frame and verification sample read that
+ * spike (hydrostatic_3d_dfsph: bottom pressure 38% high at the samples, 4%
+ * averaged over the steps).  At rest the step is the solver's cap; a frame
+ * of 1/30 s then takes ceil(T / cap) steps of T / ceil(T / cap) each. */
+static void test_frames_land_in_equal_steps(void **state)
+{
+    (void)state;
+    struct scene sc;
+    struct sph *s = scene_sim(column, &sc);
+    char err[512];
+    assert_int_equal(sph_advance(s, 0.5, err, sizeof err), 0);
+    for (int k = 1; k <= 10; k++) {
+        double cl, fl, vl, t = 0.5 + k / 30.0;
+        double dt = sph_dt_limits(s, &cl, &fl, &vl);
+        long before = s->steps;
+        assert_int_equal(sph_advance(s, t, err, sizeof err), 0);
+        long n = s->steps - before;
+        /* the landing step within 10% of the step the limits gave (the
+         * limits move a little with the flow between steps) */
+        print_message("    frame %d: %ld steps, last %.4g s, limit %.4g s\n", k, n, s->dt_last, dt);
+        assert_true(s->dt_last >= 0.9 * dt * (double)(n - 1) / (double)n);
+        assert_true(s->dt_last <= 1.1 * dt);
+        assert_double_equal(s->t, t, 1e-12);
+    }
+    sph_destroy(s);
+}
+
 static void test_momentum_conserved(void **state)
 {
     (void)state;
@@ -192,6 +223,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_column_at_rest),
+        cmocka_unit_test(test_frames_land_in_equal_steps),
         cmocka_unit_test(test_momentum_conserved),
         cmocka_unit_test(test_unconverged_stops),
         cmocka_unit_test(test_threads_bitwise),

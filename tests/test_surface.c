@@ -25,7 +25,10 @@ static int run(const char *scene, const char *const *sets, int nsets, struct ver
 
 /* A disc of R = 10 mm, 20 particles across, 0.3 s: the inward traction of
  * the surface force per area within 15% of sigma / R (the issue's
- * tolerance; measured 1.2%).  Before the curvature was taken as a surface
+ * tolerance; measured 1.2%), and the Laplace pressure, the mean SPH
+ * pressure within R / 2, within 15% of sigma / R (measured 1.0%; 7.5% at
+ * twice sigma; it read 5 times sigma / R while the samples landed on short
+ * steps, see sph_advance).  Before the curvature was taken as a surface
  * divergence over the band and the delta function normalised by its
  * integral, the same disc measured 12-20 times, then 0.56 times. */
 static void test_disc_surface_force(void **state)
@@ -36,12 +39,14 @@ static void test_disc_surface_force(void **state)
                           "scene.duration=0.3"};
     run("scenes/verification/drop_2d.scene", sets, 3, r);
     assert_true(r[0].pass);
+    assert_true(r[1].pass);
     /* sigma means N/m: twice the tension, twice the force */
     const char *sets2[] = {"fluid.particle_spacing=0.001", "fluid.kernel_radius=0.003",
                            "scene.duration=0.3", "fluid.surface_tension=0.1456"};
     struct verify_row r2[VERIFY_MAX_ROWS];
     run("scenes/verification/drop_2d.scene", sets2, 4, r2);
     assert_true(r2[0].pass);
+    assert_true(r2[1].pass);
     assert_double_equal(r2[0].analytic, 2 * r[0].analytic, 1e-12);
 }
 
