@@ -43,6 +43,17 @@
  *                Rayleigh's 2 pi / omega, omega^2 = n (n - 1) (n + 2) sigma /
  *                (rho0 R^3) for a ball and its 2D counterpart n (n^2 - 1)
  *                sigma / (rho0 R^3) for a disc (a liquid cylinder).
+ *   standing_wave  the first sloshing mode of a tank: the case gives the
+ *                first block (length L, depth H, in a box container) the free
+ *                surface y = H + A cos(pi x / L), A = H / 12, by removing the
+ *                particles above it; the horizontal centre of mass then
+ *                swings with the mode.  Its period (zero crossings) against
+ *                linear theory, 2 pi / sqrt(g k tanh(k H)), k = pi / L; its
+ *                decay rate gamma (a line through the log of the swings'
+ *                extremes) as an effective viscosity gamma / (2 k^2), the
+ *                bulk damping of a standing wave between free-slip walls
+ *                (Lamb, Hydrodynamics, 1932, sec. 348), against the set one:
+ *                the numerical viscosity of a free-surface flow.
  *   dam_break    a column (the first block, twice as high as wide) collapses:
  *                its front at every frame against the experiments of
  *                Koshizuka and Oka and of Martin and Moyce (dambreak.h), the
@@ -452,6 +463,84 @@ static int case_drop_oscillation(const struct scene *sc, struct sph *s, struct v
     return 1;
 }
 
+/* standing_wave (see the top): the surface the case cuts */
+struct wave_cut {
+    double x0, L, top, A;
+};
+static struct wave_cut wave_cut; /* sph_filter's predicate takes no context */
+
+static int below_wave(const struct sph *s, const double x[3])
+{
+    (void)s;
+    const struct wave_cut *w = &wave_cut;
+    return x[1] < w->top + w->A * cos(M_PI * (x[0] - w->x0) / w->L);
+}
+
+static int case_standing_wave(const struct scene *sc, struct sph *s, struct verify_row *rows,
+                              char *err, size_t cap)
+{
+    const struct collider *box = container(s);
+    if (!box || sc->nblocks < 1 || !(s->prm.g[1] < 0) || s->prm.g[0] != 0) {
+        snprintf(err, cap, "%s: [verify] case = standing_wave needs a [block] in a box container "
+                           "([collider] shape = box, inside = true) and gravity along -y",
+                 sc->path);
+        return -2;
+    }
+    const double *lo = sc->blocks[0].min, *hi = sc->blocks[0].max;
+    const double L = hi[0] - lo[0], H = hi[1] - box->lo[1], g = -s->prm.g[1];
+    if (!(L > 0) || !(H > 0) || fabs(lo[0] - box->lo[0]) > s->prm.spacing ||
+        fabs(hi[0] - box->hi[0]) > s->prm.spacing) {
+        snprintf(err, cap, "%s: [verify] case = standing_wave: expected the first block to span "
+                           "the box along x (the tank's length) and stand on its floor",
+                 sc->path);
+        return -2;
+    }
+    wave_cut = (struct wave_cut){lo[0], L, hi[1], H / 12};
+    sph_filter(s, below_wave);
+    const struct sph_particles *P = &s->P;
+    const double k = M_PI / L, omega = sqrt(g * k * tanh(k * H)), period = 2 * M_PI / omega;
+    const double T = sc->scene.duration, xm = lo[0] + 0.5 * L;
+    const int samples = (int)ceil(100 * T / period); /* 100 a period */
+    double last = NAN, t_first = NAN, t_last = NAN, ext = 0, t_ext = 0;
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    int crossings = 0, nfit = 0;
+    for (int j = 0; j <= samples; j++) {
+        double t = T * j / samples;
+        if (j && run_to(s, t, err, cap))
+            return -1;
+        double xc = 0;
+        for (int i = 0; i < P->n; i++)
+            xc += P->x[i];
+        double d = P->n ? xc / P->n - xm : 0;
+        if (fabs(d) > fabs(ext))
+            ext = d, t_ext = t;
+        if (j && (d > 0) != (last > 0)) {
+            double tc = t - (T / samples) * d / (d - last);
+            if (crossings) { /* the extreme of the swing that just ended */
+                sx += t_ext, sy += log(fabs(ext)), sxx += t_ext * t_ext, sxy += t_ext * log(fabs(ext));
+                nfit++;
+            } else {
+                t_first = tc;
+            }
+            t_last = tc;
+            crossings++;
+            ext = 0;
+        }
+        last = d;
+    }
+    double measured = crossings >= 3 ? 2 * (t_last - t_first) / (crossings - 1) : NAN;
+    char q[128];
+    snprintf(q, sizeof q, "mode 1 period (s) vs 2 pi / sqrt(g k tanh(k H)), L = %.3g m, H = %.3g m, "
+                          "%d zero crossings",
+             L, H, crossings);
+    row(&rows[0], sc->scene.name, q, measured, period, 0.03, 0);
+    double gamma = nfit >= 2 ? -(nfit * sxy - sx * sy) / (nfit * sxx - sx * sx) : NAN;
+    double nu = s->prm.mu / s->prm.rho0;
+    snprintf(q, sizeof q, "effective viscosity gamma / (2 k^2) (m^2/s) vs set nu, %d swings", nfit);
+    row(&rows[1], sc->scene.name, q, gamma / (2 * k * k), nu, 0.10, 0);
+    return 2;
+}
+
 static int case_taylor_green(const struct scene *sc, struct sph *s, struct verify_row *rows,
                              char *err, size_t cap)
 {
@@ -508,7 +597,7 @@ int verify_scene(const char *path, const char *const *sets, int nsets, struct ve
     if (sc->scene.kind != SCENE_SPH || sc->verify.kind == VERIFY_NONE) {
         snprintf(err, errcap, "%s: [verify] case: expected a verification case (hydrostatic | "
                               "still_water | poiseuille | taylor_green | dam_break | drop | "
-                              "drop_oscillation), got none",
+                              "drop_oscillation | standing_wave), got none",
                  path);
         goto done;
     }
@@ -536,6 +625,9 @@ int verify_scene(const char *path, const char *const *sets, int nsets, struct ve
         break;
     case VERIFY_DROP_OSCILLATION:
         rc = case_drop_oscillation(sc, s, rows, err, errcap);
+        break;
+    case VERIFY_STANDING_WAVE:
+        rc = case_standing_wave(sc, s, rows, err, errcap);
         break;
     }
 done:
