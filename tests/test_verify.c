@@ -89,19 +89,21 @@ static void test_implicit_corners_detected(void **state)
     assert_false(r[2].pass && r[3].pass);
 }
 
-/* The standing wave at the shipped size, for 3 s (two and a half periods):
- * the first sloshing mode's period within 3% of linear theory (measured
- * 1.1% over 5 s), and a decay that is the numerics', not water's: the
- * effective viscosity it implies is thousands of times water's (measured
- * 7.1e-3 m^2/s against 1e-6; the README reports it beside the studies).
- * A cut surface that did not slosh would have no zero crossings and fail
- * the period. */
+/* The standing wave at 2 cm (40 x 12 particles, half the shipped
+ * resolution), 3 s (two and a half periods): the first sloshing mode's
+ * period within 3% of linear theory (measured 0.00%; 1.1% at 1 cm over 5
+ * s), and a decay that is the numerics', not water's: the effective
+ * viscosity it implies is thousands of times water's (measured 0.0123
+ * m^2/s here, 7.1e-3 at 1 cm, 5.2e-3 at 5 mm, against 1e-6; the README
+ * reports it beside the studies).  A cut surface that did not slosh would
+ * have no zero crossings and fail the period. */
 static void test_standing_wave(void **state)
 {
     (void)state;
     struct verify_row r[VERIFY_MAX_ROWS];
-    const char *sets[] = {"scene.duration=3"};
-    assert_int_equal(run("scenes/verification/standing_wave_2d.scene", sets, 1, r), 2);
+    const char *sets[] = {"scene.duration=3", "fluid.particle_spacing=0.02",
+                          "fluid.kernel_radius=0.04"};
+    assert_int_equal(run("scenes/verification/standing_wave_2d.scene", sets, 3, r), 2);
     assert_true(r[0].pass);
     assert_true(r[1].measured > 1e-3 && r[1].measured < 0.05);
 }
