@@ -1481,19 +1481,10 @@ void sph_stats(const struct sph *s, const double *probe_lo, const double *probe_
     st->min_pair_distance = s->min_pair_distance;
 }
 
-struct filter {
-    int (*keep)(const struct sph *, const double x[3]);
-};
-
-static int filter_keep(const struct sph *s, const double x[3], const void *ctx)
+void sph_filter(struct sph *s, int (*keep)(const struct sph *, const double x[3], const void *),
+                const void *ctx)
 {
-    return ((const struct filter *)ctx)->keep(s, x);
-}
-
-void sph_filter(struct sph *s, int (*keep)(const struct sph *, const double x[3]))
-{
-    struct filter f = {keep};
-    compact(s, 0, filter_keep, &f);
+    compact(s, 0, keep, ctx);
 }
 
 

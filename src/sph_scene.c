@@ -130,8 +130,9 @@ void sph_params_from_scene(struct sph_params *p, const struct scene *sc)
 
 
 /* Lattice points inside a solid collider are not fluid. */
-static int outside_solids(const struct sph *s, const double x[3])
+static int outside_solids(const struct sph *s, const double x[3], const void *ctx)
 {
+    (void)ctx;
     for (int c = 0; c < s->ncol; c++)
         if (!(collider_phi(&s->col[c], x) > 0))
             return 0;
@@ -232,7 +233,7 @@ struct sph *sph_create_from_scene(const struct scene *sc, char *err, size_t cap)
             sph_set_viscosity(s, first, s->P.n, b->viscosity);
     }
     /* Lattice points inside a solid collider are not fluid. */
-    sph_filter(s, outside_solids);
+    sph_filter(s, outside_solids, NULL);
     if (s->P.n == 0) {
         snprintf(err, cap, "no fluid: every [block] lattice point is inside a collider");
         sph_destroy(s);

@@ -467,12 +467,11 @@ static int case_drop_oscillation(const struct scene *sc, struct sph *s, struct v
 struct wave_cut {
     double x0, L, top, A;
 };
-static struct wave_cut wave_cut; /* sph_filter's predicate takes no context */
 
-static int below_wave(const struct sph *s, const double x[3])
+static int below_wave(const struct sph *s, const double x[3], const void *ctx)
 {
     (void)s;
-    const struct wave_cut *w = &wave_cut;
+    const struct wave_cut *w = ctx;
     return x[1] < w->top + w->A * cos(M_PI * (x[0] - w->x0) / w->L);
 }
 
@@ -495,8 +494,8 @@ static int case_standing_wave(const struct scene *sc, struct sph *s, struct veri
                  sc->path);
         return -2;
     }
-    wave_cut = (struct wave_cut){lo[0], L, hi[1], H / 12};
-    sph_filter(s, below_wave);
+    const struct wave_cut cut = {lo[0], L, hi[1], H / 12};
+    sph_filter(s, below_wave, &cut);
     const struct sph_particles *P = &s->P;
     const double k = M_PI / L, omega = sqrt(g * k * tanh(k * H)), period = 2 * M_PI / omega;
     const double T = sc->scene.duration, xm = lo[0] + 0.5 * L;
