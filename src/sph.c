@@ -190,6 +190,7 @@ struct sph *sph_create(const struct sph_params *prm, const double lo[3], const d
     s->a_max = vnorm3(prm->g);
     s->walls = prm->boundary == SPH_BOUNDARY_IMPLICIT;
     s->dfsph.dt_scale = 1.0;
+    s->dfsph.omega = sph_dfsph_omega(prm->dim, prm->spacing, prm->h);
     s->pressure_forces = prm->solver == SPH_MUELLER;
     s->mu_max = prm->mu;
     sph_visc_setup(s);

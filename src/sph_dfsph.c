@@ -28,8 +28,9 @@
  *   1 / alpha_i = |sum_j m grad W_ij + sum_b psi_b grad W_ib|^2 + sum_j |m grad W_ij|^2
  * (the paper's eq. 8), so a Jacobi sweep is
  *   pr_i <- max(0, pr_i - omega r_i alpha_i / dt^k),   r_i = source_i - dt^k A(pr)_i,
- * with omega = 1/2: the paper's per-particle kappa_i = (rho*_i - rho0)
- * alpha_i / dt^2 (eq. 9) is its first sweep.  This is the form SPlisHSPlasH
+ * with omega = 1/2 (less for kernels wider than 2.5 spacings, where 1/2
+ * diverges: sph_dfsph_omega): the paper's per-particle kappa_i = (rho*_i -
+ * rho0) alpha_i / dt^2 (eq. 9) is its first sweep.  This is the form SPlisHSPlasH
  * uses today (a projected Jacobi on the pressure, as in IISPH), not the
  * paper's sum of clamped increments, which can only raise a stiffness.
  * (Both release the same ~1 J/m from a 0.4 m column started on a square
@@ -59,6 +60,57 @@
 static inline double grad_over_r(const struct kernel *k, double r2)
 {
     return kernel_cubic_grad_over_r(k, r2);
+}
+
+double sph_dfsph_jacobi_bound(int dim, double spacing, double h)
+{
+    const struct kernel k = kernel_make(dim, h / spacing); /* in spacings */
+    const int R = (int)ceil(h / spacing), K = dim == 3 ? 16 : 32;
+    const double h2 = k.h2;
+    /* the lattice's neighbours within the support and their gradients */
+    enum { MAXN = 13 * 13 * 13 };
+    double off[MAXN][3], gw[MAXN];
+    int n = 0;
+    if (R > 6)
+        return NAN;
+    for (int a = -R; a <= R; a++)
+        for (int b = -R; b <= R; b++)
+            for (int c = dim == 3 ? -R : 0; c <= (dim == 3 ? R : 0); c++) {
+                double r2 = (double)(a * a + b * b + c * c);
+                if (r2 == 0 || !(r2 < h2))
+                    continue;
+                off[n][0] = a, off[n][1] = b, off[n][2] = c;
+                gw[n++] = kernel_cubic_grad_over_r(&k, r2);
+            }
+    double diag = 0;
+    for (int j = 0; j < n; j++)
+        diag += gw[j] * gw[j] * (off[j][0] * off[j][0] + off[j][1] * off[j][1] +
+                                 off[j][2] * off[j][2]);
+    if (!(diag > 0))
+        return NAN;
+    /* k in [0, pi]^dim: the lattice's reflections give the rest */
+    double best = 0;
+    for (int a = 0; a <= K; a++)
+        for (int b = 0; b <= K; b++)
+            for (int c = 0; c <= (dim == 3 ? K : 0); c++) {
+                double kv[3] = {M_PI * a / K, M_PI * b / K, M_PI * c / K}, v[3] = {0, 0, 0};
+                for (int j = 0; j < n; j++) {
+                    double sn = sin(kv[0] * off[j][0] + kv[1] * off[j][1] + kv[2] * off[j][2]);
+                    for (int d = 0; d < 3; d++)
+                        v[d] += sn * gw[j] * off[j][d];
+                }
+                double lam = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) / diag;
+                best = lam > best ? lam : best;
+            }
+    return best;
+}
+
+double sph_dfsph_omega(int dim, double spacing, double h)
+{
+    double lam = sph_dfsph_jacobi_bound(dim, spacing, h);
+    if (!(lam > 0)) /* a support beyond 6 spacings */
+        return 0.02;
+    return fmin(0.5, SPH_DFSPH_OMEGA_MARGIN / lam);
 }
 
 void sph_dfsph_free(struct sph_dfsph *d)
@@ -276,6 +328,7 @@ static int solve(struct sph *s, double dt, int divergence, double *final)
     double err = 0;
     int it = 0;
     const int min_it = divergence ? 1 : 2;
+    const double omega = d->omega;
     while (it < maxit) {
         pressure_accel(s, pr);
         accel_divergence(s, ap);
@@ -285,9 +338,10 @@ static int solve(struct sph *s, double dt, int divergence, double *final)
             double r = src[i] - tk * ap[i];
             if (divergence && src[i] == 0 && sph_support(s, i) < sparse)
                 r = 0.0;
-            /* relaxed Jacobi (omega = 1/2), projected onto pr >= 0: a free
-             * surface is never pulled together */
-            pr[i] = fmax(pr[i] - 0.5 * r * d->alpha[i] / tk, 0.0);
+            /* relaxed Jacobi (omega = 1/2, less for wide kernels: see
+             * sph_dfsph_omega), projected onto pr >= 0: a free surface is
+             * never pulled together */
+            pr[i] = fmax(pr[i] - omega * r * d->alpha[i] / tk, 0.0);
             res[i] = fmax(-r, 0.0);
         }
         /* summed in particle order, not by an OpenMP reduction: the

@@ -10,6 +10,7 @@
 #include <omp.h>
 
 #include "fluid/dambreak.h"
+#include "fluid/kernels.h"
 #include "fluid/scene.h"
 #include "fluid/sph.h"
 #include "fluid/sph_scene.h"
@@ -219,6 +220,136 @@ static void test_dambreak_comparison(void **state)
     assert_int_equal(used, mm);
 }
 
+/* The Jacobi bound of sph_dfsph_jacobi_bound against the matrix itself: on
+ * a periodic lattice (16 x 16 in 2D: its wave numbers are among the ones
+ * the bound samples; 12^3 in 3D: they are not, within 1%) the solve's
+ * operator, built here from its definition (a_i = -sum_j (pr_i + pr_j) m
+ * grad W_ij, then -sum_j (a_i - a_j) . m grad W_ij, times alpha_i), has the
+ * bound as its largest eigenvalue (400 power iterations: to 1e-4).  The sweep multiplies that
+ * mode by 1 - omega lambda: sph_dfsph_omega's omega must damp it, and 1/2
+ * grows it at h = 3 spacings in 3D (the hollow ball of drop_3d). */
+struct lattice_op {
+    int dim, N, nn;
+    double off[2200][3], gw[2200], diag;
+};
+
+static int lattice_nb(const struct lattice_op *L, int i, const double *o)
+{
+    const int N = L->N, x = i % N, y = (i / N) % N, z = i / (N * N);
+    return (x + (int)o[0] + N) % N + N * ((y + (int)o[1] + N) % N) +
+           (L->dim == 3 ? N * N * ((z + (int)o[2] + N) % N) : 0);
+}
+
+/* y = alpha M x on the lattice (a: scratch, 3 per particle) */
+static void lattice_apply(const struct lattice_op *L, int n, const double *x, double *a, double *y)
+{
+    for (int i = 0; i < n; i++) { /* g_ij = gw (x_i - x_j) = -gw off */
+        double f[3] = {0, 0, 0};
+        for (int j = 0; j < L->nn; j++)
+            for (int d = 0; d < 3; d++)
+                f[d] += (x[i] + x[lattice_nb(L, i, L->off[j])]) * L->gw[j] * L->off[j][d];
+        a[3 * i] = f[0], a[3 * i + 1] = f[1], a[3 * i + 2] = f[2];
+    }
+    for (int i = 0; i < n; i++) {
+        double r = 0;
+        for (int j = 0; j < L->nn; j++) {
+            int q = lattice_nb(L, i, L->off[j]);
+            for (int d = 0; d < 3; d++)
+                r += (a[3 * i + d] - a[3 * q + d]) * L->gw[j] * -L->off[j][d];
+        }
+        y[i] = -r / L->diag;
+    }
+}
+
+static double lattice_lambda(int dim, int N, double H)
+{
+    static struct lattice_op L;
+    const struct kernel k = kernel_make(dim, H);
+    const int n = dim == 3 ? N * N * N : N * N, R = (int)ceil(H);
+    L.dim = dim, L.N = N, L.nn = 0, L.diag = 0;
+    for (int a = -R; a <= R; a++)
+        for (int b = -R; b <= R; b++)
+            for (int c = dim == 3 ? -R : 0; c <= (dim == 3 ? R : 0); c++) {
+                double r2 = a * a + b * b + c * c;
+                if (r2 > 0 && r2 < k.h2) {
+                    double *o = L.off[L.nn];
+                    o[0] = a, o[1] = b, o[2] = c;
+                    L.gw[L.nn] = kernel_cubic_grad_over_r(&k, r2);
+                    L.diag += L.gw[L.nn] * L.gw[L.nn] * r2;
+                    L.nn++;
+                }
+            }
+    double *x = calloc((size_t)n, sizeof *x), *y = calloc((size_t)n, sizeof *y);
+    double *a = calloc(3 * (size_t)n, sizeof *a);
+    assert_non_null(x), assert_non_null(y), assert_non_null(a);
+    for (int i = 0; i < n; i++)
+        x[i] = sin(1.7 * i) + cos(0.3 * i * i); /* every mode present */
+    double lam = 0;
+    for (int it = 0; it < 400; it++) {
+        lattice_apply(&L, n, x, a, y);
+        double num = 0, den = 0, norm = 0;
+        for (int i = 0; i < n; i++)
+            num += x[i] * y[i], den += x[i] * x[i], norm += y[i] * y[i];
+        lam = num / den; /* the Rayleigh quotient: alpha M is symmetric here */
+        norm = sqrt(norm);
+        for (int i = 0; i < n; i++)
+            x[i] = y[i] / norm;
+    }
+    free(x), free(y), free(a);
+    return lam;
+}
+
+static void test_jacobi_bound(void **state)
+{
+    (void)state;
+    const struct {
+        int dim, N;
+        double H;
+        double tol; /* 2D: the lattice's wave numbers are among the bound's samples */
+    } c[] = {{2, 16, 2.0, 1e-4}, {2, 16, 3.0, 1e-4}, {3, 12, 2.0, 0.01}, {3, 12, 3.0, 0.01}};
+    for (size_t q = 0; q < sizeof c / sizeof c[0]; q++) {
+        double bound = sph_dfsph_jacobi_bound(c[q].dim, 1.0, c[q].H);
+        double om = sph_dfsph_omega(c[q].dim, 1.0, c[q].H);
+        double lam = lattice_lambda(c[q].dim, c[q].N, c[q].H);
+        print_message("    %dD, h = %.0f spacings: lambda %.5f (bound %.5f), omega %.3f: the "
+                      "mode's factor per sweep %.3f (%.3f at omega = 1/2)\n",
+                      c[q].dim, c[q].H, lam, bound, om, fabs(1 - om * lam), fabs(1 - 0.5 * lam));
+        assert_double_equal(lam, bound, c[q].tol * bound);
+        assert_true(om <= 0.5 && om * bound <= SPH_DFSPH_OMEGA_MARGIN + 1e-12);
+        assert_true(fabs(1 - om * lam) < 1);
+    }
+    assert_true(0.5 * sph_dfsph_jacobi_bound(3, 1.0, 3.0) > 2); /* 1/2 diverges there */
+}
+
+/* A 0.2 m column with a kernel of 3 spacings (as the surface-tension scenes
+ * use) under gravity: with omega = 1/2 it blew up at 0.11 s (a particle at
+ * 2.4 rho0); it must stand for 1 s, compressed by less than twice the
+ * solve's target on average. */
+static const char column_wide[] =
+    "[scene]\nname = column\nkind = sph\ndim = 2\nduration = 1\ngravity = 0 -9.81\n"
+    "[fluid]\nsolver = dfsph\nparticle_spacing = 0.01\nkernel_radius = 0.03\n"
+    "viscosity = 0.05\nartificial_viscosity = 0\n"
+    "[block]\nmin = 0 0\nmax = 0.2 0.2\n"
+    "[collider]\nshape = box\ninside = true\nmin = 0 0\nmax = 0.2 0.4\n";
+
+static void test_wide_kernel_column(void **state)
+{
+    (void)state;
+    struct scene sc;
+    struct sph *s = scene_sim(column_wide, &sc);
+    char err[512];
+    assert_true(s->dfsph.omega < 0.5);
+    assert_int_equal(sph_advance(s, 1.0, err, sizeof err), 0);
+    double comp = 0;
+    for (int i = 0; i < s->P.n; i++)
+        comp += fmax(s->P.rho[i] - s->prm.rho0, 0) / s->prm.rho0;
+    comp /= s->P.n;
+    print_message("    omega %.3f: mean compression %.3g after 1 s (%ld steps)\n", s->dfsph.omega,
+                  comp, s->steps);
+    assert_true(comp <= 2 * s->prm.max_density_error);
+    sph_destroy(s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -228,6 +359,8 @@ int main(void)
         cmocka_unit_test(test_unconverged_stops),
         cmocka_unit_test(test_threads_bitwise),
         cmocka_unit_test(test_dambreak_comparison),
+        cmocka_unit_test(test_jacobi_bound),
+        cmocka_unit_test(test_wide_kernel_column),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -111,6 +111,7 @@ struct sph_dfsph {
     int density_iterations, divergence_iterations; /* of the last step */
     double density_error, divergence_error;        /* final, of the last step */
     int unconverged_steps; /* consecutive steps that hit max_iterations */
+    double omega;          /* the Jacobi sweeps' relaxation (sph_dfsph_omega) */
     double dt_scale;       /* dt = auto: the CFL step times this (halved when unconverged) */
 };
 
@@ -242,6 +243,26 @@ int sph_add_ball(struct sph *s, const double c[3], double R, const double v[3]);
 /* Particles [first, last) get the viscosity mu (Pa s; a block of its own
  * liquid); the explicit or implicit choice follows the largest. */
 void sph_set_viscosity(struct sph *s, int first, int last, double mu);
+
+/* DFSPH's Jacobi sweep pr <- pr - omega alpha r / dt^k converges only for
+ * omega < 2 / lambda, lambda the largest eigenvalue of alpha_i times the
+ * solve's matrix (the divergence of the pressure accelerations).  On a full
+ * lattice of spacing s with the cubic spline of support h, a pressure wave
+ * exp(i k.x) has eigenvalue |sum_j sin(k.x_ij) m grad W_ij|^2 / sum_j |m
+ * grad W_ij|^2; sph_dfsph_jacobi_bound is its largest value over the
+ * Brillouin zone (sampled 33^2 / 17^3 times, h / s up to 6).  Measured: 2.15
+ * in 2D and 2.81 in 3D at h = 2 s, 3.77 and 7.45 at 3 s. */
+double sph_dfsph_jacobi_bound(int dim, double spacing, double h);
+
+/* The relaxation used: omega = min(1/2, SPH_DFSPH_OMEGA_MARGIN / lambda).  The
+ * paper's and IISPH's omega = 1/2 diverges once lambda > 4 (3D, h = 3 s: a
+ * ball of water with surface tension went hollow, 3.3 Pa inside against
+ * 14.5; 2D, h = 3 s: a sloshing tank blew up), and a settled, disordered
+ * fluid has a larger lambda than the lattice: 1/2 at 2D's 3.77 (omega
+ * lambda = 1.89) blew up, 0.4 (1.51) ran; so the margin 1.5 keeps omega
+ * lambda 25% under the bound, and leaves omega = 1/2 at h = 2 s. */
+#define SPH_DFSPH_OMEGA_MARGIN 1.5
+double sph_dfsph_omega(int dim, double spacing, double h);
 
 /* The mass that gives a full lattice of spacing s density rho0 with the
  * poly6 kernel of support h (the lattice sum, self included). */
