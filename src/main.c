@@ -33,8 +33,10 @@ static const struct {
     {"resume", "  fluid resume DIR [--threads N] [--quiet]   continue an interrupted or killed\n"
                "                  run from DIR/" CKPT_FILE "\n"},
     {"sweep", "  fluid sweep SCENE --vary SECTION.KEY=V1,V2,...|START:STOP:COUNT[:log]...\n"
-              "                  [-o DIR] [--jobs N] [--set ...] [--no-video] [--quiet]\n"},
-    {"study", "  fluid study STUDY [--jobs N] [--no-video]   a shipped study (scenes/studies/)\n"},
+              "                  [-o DIR] [--jobs N] [--set ...] [--no-video] [--quiet]\n"
+              "                  [--numerics]   and each variant's numerical viscosity\n"},
+    {"study", "  fluid study STUDY [--jobs N] [--no-video] [--numerics]   a shipped study\n"
+              "                                    (scenes/studies/)\n"},
     {"bench", "  fluid bench [--dim 2|3] [--particles N] [--steps K] [--threads N]\n"
               "              [--solver mueller|dfsph] [--neighbours grid|brute] [--json]\n"},
     {"verify", "  fluid verify [SCENE...] [--set ...]  verification cases against their analytic\n"
@@ -123,7 +125,7 @@ struct cli {
 };
 
 enum { OPT_SET = 256, OPT_THREADS, OPT_NO_VIDEO, OPT_REQUIRE_VIDEO, OPT_VTK, OPT_QUIET,
-       OPT_NEIGHBOURS, OPT_VARY, OPT_JOBS, OPT_MAX_MEMORY };
+       OPT_NEIGHBOURS, OPT_VARY, OPT_JOBS, OPT_MAX_MEMORY, OPT_NUMERICS };
 
 /* getopt_long over argv[1..] (the subcommand is argv[1]); which options a
  * subcommand takes is checked after parsing, with a message naming it. */
@@ -145,6 +147,7 @@ static int parse_common(int argc, char **argv, struct cli *c, const char *cmd)
         {"vary", required_argument, NULL, OPT_VARY},
         {"jobs", required_argument, NULL, OPT_JOBS},
         {"max-memory", required_argument, NULL, OPT_MAX_MEMORY},
+        {"numerics", no_argument, NULL, OPT_NUMERICS},
         {NULL, 0, NULL, 0},
     };
     optind = 1; /* argv[0] is the subcommand for getopt */
@@ -199,6 +202,10 @@ static int parse_common(int argc, char **argv, struct cli *c, const char *cmd)
             if (c->nvary >= 8)
                 return bad_usage("at most 8 --vary options", NULL);
             c->vary[c->nvary++] = optarg;
+            break;
+        case OPT_NUMERICS:
+            allowed = is_sweep;
+            c->run.numerics = 1;
             break;
         case OPT_JOBS:
             allowed = is_sweep;

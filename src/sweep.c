@@ -27,6 +27,7 @@
 #include <unistd.h>
 
 #include "fluid/datadir.h"
+#include "fluid/numerics.h"
 #include "fluid/plot.h"
 #include "fluid/runner.h"
 #include "fluid/scene.h"
@@ -145,6 +146,8 @@ struct variant {
     char reason[200]; /* first line of stderr on failure */
     cJSON *summary;
     int frames;       /* frames the run wrote (from its summary) */
+    struct numerics_result num; /* --numerics: its numerical viscosity */
+    int num_of;       /* the variant whose numerics it shares (itself: measured here) */
     /* time series */
     int rows, cols;
     char **names;
@@ -315,7 +318,7 @@ static double headline(const struct variant *v, const char *name)
 }
 
 static int write_tables(struct variant *vs, int n, const struct sweep_vary *vary, int nv,
-                        const char *const *heads, const char *dir)
+                        const char *const *heads, int numerics, const char *dir)
 {
     char path[800];
     struct util_file csv, md;
@@ -337,10 +340,14 @@ static int write_tables(struct variant *vs, int n, const struct sweep_vary *vary
         fprintf(csv.fp, "%s%s", nh ? "," : "", heads[nh]);
         fprintf(md.fp, " %s |", heads[nh]);
     }
+    if (numerics) {
+        fprintf(csv.fp, ",numerical_viscosity,numerical_dynamic_viscosity");
+        fprintf(md.fp, " numerical viscosity (m^2/s) | its mu (Pa s) |");
+    }
     fprintf(csv.fp, ",status\n");
     fprintf(md.fp, " status |");
     fprintf(md.fp, "\n|");
-    for (int k = 0; k < nv + 1 + nh; k++)
+    for (int k = 0; k < nv + 1 + nh + 2 * numerics; k++)
         fprintf(md.fp, " --- |");
     fprintf(md.fp, "\n");
     for (int i = 0; i < n; i++) {
@@ -364,6 +371,19 @@ static int write_tables(struct variant *vs, int n, const struct sweep_vary *vary
                 fprintf(md.fp, " - |");
             }
         }
+        if (numerics) {
+            const struct numerics_result *r = &vs[vs[i].num_of].num;
+            char a[UTIL_DOUBLE_CHARS], b[UTIL_DOUBLE_CHARS];
+            if (r->measured)
+                fprintf(csv.fp, ",%s,%s", util_fmt_double(a, sizeof a, r->nu),
+                        util_fmt_double(b, sizeof b, r->mu));
+            else
+                fprintf(csv.fp, ",,");
+            if (r->measured)
+                fprintf(md.fp, " %.3g | %.3g |", r->nu, r->mu);
+            else
+                fprintf(md.fp, " - | - |");
+        }
         fprintf(csv.fp, ",%s\n", vs[i].status == 0 ? "ok" : "failed");
         fprintf(md.fp, " %s |", vs[i].status == 0 ? "ok" : "**failed**");
         fprintf(md.fp, "\n");
@@ -371,6 +391,16 @@ static int write_tables(struct variant *vs, int n, const struct sweep_vary *vary
     for (int i = 0; i < n; i++)
         if (vs[i].status)
             fprintf(md.fp, "\nFailed: %s: %s\n", vs[i].label, vs[i].reason);
+    if (numerics) {
+        fprintf(md.fp, "\nNumerical viscosity: what the numerics of each variant dissipate (its "
+                       "[fluid] keys without its viscosity and surface tension, on the standing "
+                       "wave of scenes/verification/standing_wave_2d.scene scaled to its particle "
+                       "spacing: 80 x 24 spacings); its mu is nu times the rest density, to set "
+                       "beside the viscosity the variant sets.\n");
+        for (int i = 0; i < n; i++)
+            if (vs[i].num_of == i && !vs[i].num.measured)
+                fprintf(md.fp, "\nNot measured for %s: %s\n", vs[i].label, vs[i].num.why);
+    }
     int rc = util_file_commit(&csv);
     return util_file_commit(&md) || rc;
 }
@@ -505,6 +535,64 @@ static void sanitize(char *s)
         if (!((*s >= 'a' && *s <= 'z') || (*s >= 'A' && *s <= 'Z') || (*s >= '0' && *s <= '9') ||
               strchr("._=-+", *s)))
             *s = '_';
+}
+
+/* --numerics: each variant's numerical viscosity (numerics.h), measured
+ * once for each distinct set of numerical keys.  -1 on OOM. */
+static int measure_numerics(struct variant *v, int n, const char *scene, const char *const *sets,
+                            int nsets, const struct run_options *o)
+{
+    struct scene *sc = fluid_alloc(1, sizeof *sc, "scene");
+    char (*keys)[2048] = fluid_alloc((size_t)n, sizeof *keys, "numerics keys");
+    if (!sc || !keys) {
+        free(sc);
+        free(keys);
+        return -1;
+    }
+    double t0 = util_now();
+    for (int i = 0; i < n; i++) {
+        const char *all[MAX_VARIANTS + 8];
+        int na = 0;
+        for (int k = 0; k < nsets && na < MAX_VARIANTS; k++)
+            all[na++] = sets[k];
+        for (int k = 0; k < v[i].nsets; k++)
+            all[na++] = v[i].sets[k];
+        struct scene_error se;
+        v[i].num_of = i;
+        if (scene_load(sc, scene, all, na, &se)) {
+            memset(&v[i].num, 0, sizeof v[i].num);
+            v[i].num.nu = v[i].num.mu = NAN;
+            snprintf(v[i].num.why, sizeof v[i].num.why, "%.250s", se.msg);
+            keys[i][0] = '\0';
+            continue;
+        }
+        char ks[48][128];
+        int nk = numerics_sets(sc, ks, 48);
+        size_t m = 0;
+        keys[i][0] = '\0';
+        for (int k = 0; k < nk && m < sizeof keys[i]; k++)
+            m += (size_t)snprintf(keys[i] + m, sizeof keys[i] - m, "%s;", ks[k]);
+        for (int j = 0; j < i; j++)
+            if (keys[j][0] && !strcmp(keys[i], keys[j])) {
+                v[i].num_of = v[j].num_of;
+                break;
+            }
+        if (v[i].num_of != i)
+            continue;
+        if (!o->quiet)
+            fprintf(stderr, "  numerical viscosity of %s (standing wave at %g m) ...", v[i].label,
+                    sc->fluid.particle_spacing);
+        numerics_viscosity(sc, &v[i].num);
+        if (!o->quiet) {
+            if (v[i].num.measured)
+                fprintf(stderr, " %.3g m^2/s (%.0f s)\n", v[i].num.nu, util_now() - t0);
+            else
+                fprintf(stderr, " not measured: %s\n", v[i].num.why);
+        }
+    }
+    free(keys);
+    free(sc);
+    return 0;
 }
 
 int sweep_main(const char *scene, const char *const *sets, int nsets, const char *const *vary,
@@ -644,8 +732,14 @@ int sweep_main(const char *scene, const char *const *sets, int nsets, const char
     free(pids);
     for (int i = 0; i < n; i++)
         load_results(&v[i]);
+    int numerics = o->numerics && sc->scene.kind == SCENE_SPH;
+    if (numerics && measure_numerics(v, n, scene, sets, nsets, o)) {
+        free(v);
+        free(sc);
+        return 1;
+    }
     const char *const *heads = sc->scene.kind == SCENE_TOWER ? tower_heads : sph_heads;
-    int rc = write_tables(v, n, vs_, nvary, heads, outdir);
+    int rc = write_tables(v, n, vs_, nvary, heads, numerics, outdir);
     /* overlaid curves: column, y label, what it is, file */
     static const char *const tower_plots[][4] = {
         {"h", "h (m)", "level h(t)", "level"},
@@ -729,6 +823,7 @@ struct study {
     int nvary;
     char set[32][256];
     int nset;
+    int numerics; /* numerical_viscosity = yes */
     int bad;
 };
 
@@ -772,6 +867,14 @@ static int study_handler(void *user, const char *section, const char *name, cons
         s->nvary = split_bars(v, s->vary, 8);
     } else if (!strcmp(name, "set")) {
         s->nset = split_bars(v, s->set, 32);
+    } else if (!strcmp(name, "numerical_viscosity")) {
+        char *e = v + strlen(v);
+        while (e > v && e[-1] == ' ')
+            *--e = '\0';
+        if (!strcmp(v, "yes"))
+            s->numerics = 1;
+        else if (strcmp(v, "no"))
+            return s->bad = 1, 0;
     } else {
         return s->bad = 1, 0;
     }
@@ -788,7 +891,9 @@ int sweep_study_main(const char *path, const struct run_options *o, int jobs)
         return 2;
     }
     if (rc > 0 || st.bad || !st.scene[0] || !st.nvary) {
-        fprintf(stderr, "%s:%d: expected a [study] section with scene, vary (and set) keys\n",
+        fprintf(stderr,
+                "%s:%d: expected a [study] section with scene, vary (and set, "
+                "numerical_viscosity = yes | no) keys\n",
                 path, rc > 0 ? rc : 1);
         return 2;
     }
@@ -802,5 +907,7 @@ int sweep_study_main(const char *path, const struct run_options *o, int jobs)
         fprintf(stderr, "%s: the study's scene \"%s\" was not found\n", path, st.scene);
         return 2;
     }
-    return sweep_main(scene, sets, st.nset, vary, st.nvary, o, jobs);
+    struct run_options ro = *o;
+    ro.numerics |= st.numerics;
+    return sweep_main(scene, sets, st.nset, vary, st.nvary, &ro, jobs);
 }

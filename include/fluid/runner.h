@@ -37,6 +37,7 @@ struct run_options {
     int require_video; /* exit 1 when ffmpeg is missing */
     int threads; /* 0 = OpenMP default */
     int vtk;
+    int numerics; /* sweep, study: measure each variant's numerical viscosity (numerics.h) */
     int brute_neighbours;
     double max_memory; /* bytes; 0 = the machine's available memory */
     const char *outdir_resolved; /* set by the runner: the output folder */
