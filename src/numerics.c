@@ -61,13 +61,11 @@ int numerics_viscosity(const struct scene *sc, struct numerics_result *r)
     const double dx = sc->fluid.particle_spacing, scale = dx / WAVE_SPACING;
     r->spacing = dx;
     char path[1024];
-    snprintf(path, sizeof path, "%s/%s", datadir_path(), WAVE_SCENE);
-    FILE *probe = datadir_path()[0] ? fopen(path, "r") : NULL;
-    if (!probe) {
+    /* found as the shipped studies find their scenes */
+    if (datadir_find(DATADIR_SCENE, WAVE_SCENE, path, sizeof path)) {
         snprintf(r->why, sizeof r->why, "the verification case %s was not found", WAVE_SCENE);
         return -1;
     }
-    fclose(probe);
     char sets[48][128];
     int n = numerics_sets(sc, sets, 40);
     snprintf(sets[n++], 128, "scene.duration=%.6g", WAVE_DURATION * sqrt(scale));

@@ -1,9 +1,12 @@
 /*
  * test_sweep.c - parameter studies: --vary lists, ranges and grids, the tile
- * layout, and a sweep with a failing variant end to end.
+ * layout, a sweep with a failing variant end to end, and the numerical
+ * viscosity's keys and its failure.
  */
 #include "helpers.h"
 
+#include "fluid/numerics.h"
+#include "fluid/scene.h"
 #include "fluid/sweep.h"
 
 static void test_parse_lists_and_ranges(void **state)
@@ -126,6 +129,84 @@ static void test_sweep_with_a_failing_variant(void **state)
     assert_non_null(strstr(err, "unknown key"));
 }
 
+static const char numerics_scene[] =
+    "[scene]\nname = n\nkind = sph\ndim = 2\nduration = 1\ngravity = 0 -9.81\n"
+    "[fluid]\nsolver = dfsph\nparticle_spacing = 0.02\nkernel_radius = 0.04\ncfl = 0.3\n"
+    "viscosity = 0.5\nsurface_tension = 0.07\nartificial_viscosity = 0\n%s"
+    "[block]\nmin = 0 0\nmax = 0.2 0.2\n"
+    "[collider]\nshape = box\ninside = true\nmin = 0 0\nmax = 0.4 0.4\n";
+
+static void load_text(struct scene *sc, const char *extra)
+{
+    char text[1024], path[256];
+    snprintf(text, sizeof text, numerics_scene, extra);
+    write_temp(path, sizeof path, ".scene", text);
+    struct scene_error se;
+    int rc = scene_load(sc, path, NULL, 0, &se);
+    remove(path);
+    if (rc)
+        print_error("%s\n", se.msg);
+    assert_int_equal(rc, 0);
+}
+
+/* The numerical viscosity's run takes the scene's numerical keys, and its
+ * physics' keys set to zero: the wave measures the numerics alone. */
+static void test_numerics_keys(void **state)
+{
+    (void)state;
+    struct scene sc;
+    load_text(&sc, "");
+    char sets[48][128];
+    int n = numerics_sets(&sc, sets, 48), visc = 0, st = 0, found = 0;
+    const char *want[] = {"fluid.solver=dfsph", "fluid.particle_spacing=0.02",
+                          "fluid.kernel_radius=0.04", "fluid.cfl=0.3",
+                          "fluid.artificial_viscosity=0", "fluid.max_density_error=0.001"};
+    for (int i = 0; i < n; i++) {
+        visc += !strncmp(sets[i], "fluid.viscosity=", 16);
+        st += !strncmp(sets[i], "fluid.surface_tension=", 22);
+        assert_true(strcmp(sets[i], "fluid.viscosity=0.5") && strcmp(sets[i], "fluid.surface_tension=0.07"));
+        for (size_t k = 0; k < sizeof want / sizeof want[0]; k++)
+            found += !strcmp(sets[i], want[k]);
+    }
+    assert_int_equal(visc, 1);
+    assert_int_equal(st, 1);
+    assert_int_equal(found, (int)(sizeof want / sizeof want[0]));
+    assert_string_equal(sets[n - 2], "fluid.viscosity=0");
+    assert_string_equal(sets[n - 1], "fluid.surface_tension=0");
+}
+
+/* Numerics that cannot run the wave (a solve allowed one iteration to 1e-9)
+ * give no figure and say why, instead of a number. */
+static void test_numerics_not_measured(void **state)
+{
+    (void)state;
+    struct scene sc;
+    load_text(&sc, "max_iterations = 1\nmax_density_error = 1e-9\n");
+    struct numerics_result r;
+    int rc = numerics_viscosity(&sc, &r);
+    print_message("    %s\n", r.why);
+    assert_int_equal(rc, 0);
+    assert_int_equal(r.measured, 0);
+    assert_true(isnan(r.nu));
+    assert_non_null(strstr(r.why, "did not run"));
+    assert_non_null(strstr(r.why, "did not converge"));
+    assert_double_equal(r.spacing, 0.02, 0);
+}
+
+/* A study's numerical_viscosity takes yes or no. */
+static void test_study_numerics_key(void **state)
+{
+    (void)state;
+    char path[256], err[4096];
+    write_temp(path, sizeof path, ".study",
+               "[study]\nscene = scenes/dam_break_2d.scene\nvary = fluid.viscosity=0.1,1\n"
+               "numerical_viscosity = maybe\n");
+    int rc = run_fluid(err, sizeof err, "study", path, "--no-video", NULL);
+    remove(path);
+    assert_int_equal(rc, 2);
+    assert_non_null(strstr(err, "numerical_viscosity = yes | no"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -133,6 +214,9 @@ int main(void)
         cmocka_unit_test(test_grid),
         cmocka_unit_test(test_tile_layout),
         cmocka_unit_test(test_sweep_with_a_failing_variant),
+        cmocka_unit_test(test_numerics_keys),
+        cmocka_unit_test(test_numerics_not_measured),
+        cmocka_unit_test(test_study_numerics_key),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
