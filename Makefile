@@ -158,9 +158,9 @@ bench: $(BUILD)/fluid
 	$(BUILD)/fluid bench --dim 3 --particles 100000 --steps 20 --threads 2 --solver dfsph
 
 # Verification cases against analytic answers (scenes/verification/); the
-# table is the README's "Verification" section.
+# table is the README's "Verification" section; every case runs with both solvers.
 verify: $(BUILD)/fluid
-	$(BUILD)/fluid verify $(ARGS)
+	$(BUILD)/fluid verify --solver both $(ARGS)
 
 hdr-check: deps
 	@for h in $(HDRS); do \

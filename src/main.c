@@ -39,8 +39,9 @@ static const struct {
               "                                    (scenes/studies/)\n"},
     {"bench", "  fluid bench [--dim 2|3] [--particles N] [--steps K] [--threads N]\n"
               "              [--solver mueller|dfsph] [--neighbours grid|brute] [--json]\n"},
-    {"verify", "  fluid verify [SCENE...] [--set ...]  verification cases against their analytic\n"
-               "                  answers (default: scenes/verification/*.scene); prints a table\n"},
+    {"verify", "  fluid verify [SCENE...] [--set ...] [--solver mueller|dfsph|both]\n"
+               "                  verification cases against their analytic answers (default:\n"
+               "                  scenes/verification/*.scene; both: each case with each solver)\n"},
     {"keys", "  fluid keys [--markdown|--man]     every scene key, with units and defaults\n"},
     {"scenes", "  fluid scenes                      the shipped scenes, verification cases and\n"
                "                                    studies, with what each shows\n"},

@@ -642,6 +642,10 @@ void verify_print(FILE *fp, const struct verify_row *rows, int n)
     for (int i = 0; i < n; i++) {
         const struct verify_row *r = &rows[i];
         char e[32], t[32];
+        if (isnan(r->measured) && isnan(r->analytic)) { /* a run that failed */
+            fprintf(fp, "| %s | %s | - | - | - | - | FAIL |\n", r->name, r->quantity);
+            continue;
+        }
         if (r->absolute) {
             snprintf(e, sizeof e, "%.3g", r->error);
             snprintf(t, sizeof t, "<= %.3g", r->tolerance);
@@ -661,14 +665,31 @@ static int cmp_str(const void *a, const void *b)
 
 int verify_main(int argc, char **argv)
 {
-    const char *sets[64], *files[64];
+    const char *sets[65], *files[64];
     int nsets = 0, nfiles = 0;
     char *owned[64];
     int nowned = 0;
+    /* --solver: each case with the scene's own solver (none), one, or both */
+    const char *solvers[2] = {NULL, NULL};
+    int nsolvers = 1;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--set") && i + 1 < argc && nsets < 64)
             sets[nsets++] = argv[++i];
-        else if (argv[i][0] == '-') {
+        else if (!strcmp(argv[i], "--solver") && i + 1 < argc) {
+            const char *v = argv[++i];
+            if (!strcmp(v, "both")) {
+                solvers[0] = "mueller", solvers[1] = "dfsph", nsolvers = 2;
+            } else if (!strcmp(v, "mueller") || !strcmp(v, "dfsph")) {
+                solvers[0] = v, nsolvers = 1;
+            } else {
+                fprintf(stderr, "fluid verify: --solver: expected mueller, dfsph or both, got "
+                                "\"%s\"\n",
+                        v);
+                for (int k = 0; k < nowned; k++)
+                    free(owned[k]);
+                return 2;
+            }
+        } else if (argv[i][0] == '-') {
             fprintf(stderr, "fluid verify: unknown option %s\n(see fluid --help)\n", argv[i]);
             return 2;
         } else if (nowned < 64) {
@@ -709,23 +730,49 @@ int verify_main(int argc, char **argv)
         for (int i = 0; i < nowned; i++)
             files[nfiles++] = owned[i];
     }
-    struct verify_row *all = fluid_alloc((size_t)nfiles * VERIFY_MAX_ROWS, sizeof *all, "rows");
+    struct verify_row *all =
+        fluid_alloc((size_t)nfiles * (size_t)nsolvers * VERIFY_MAX_ROWS, sizeof *all, "rows");
     int nrows = 0, status = 0;
-    for (int f = 0; f < nfiles && all; f++) {
-        char err[768];
-        double t0 = util_now();
-        fprintf(stderr, "fluid verify: %s ...\n", files[f]);
-        int n = verify_scene(files[f], sets, nsets, all + nrows, VERIFY_MAX_ROWS, err, sizeof err);
-        if (n < 0) {
-            fprintf(stderr, "%s\n", err);
-            status = n == -2 ? 2 : (status ? status : 1);
-            continue;
+    for (int f = 0; f < nfiles && all; f++)
+        for (int v = 0; v < nsolvers; v++) {
+            char err[768], solver_set[32];
+            double t0 = util_now();
+            int ns = nsets;
+            if (solvers[v]) {
+                snprintf(solver_set, sizeof solver_set, "fluid.solver=%s", solvers[v]);
+                sets[ns++] = solver_set;
+            }
+            fprintf(stderr, "fluid verify: %s%s%s ...\n", files[f], solvers[v] ? " with " : "",
+                    solvers[v] ? solvers[v] : "");
+            struct verify_row *r = all + nrows;
+            int n = verify_scene(files[f], sets, ns, r, VERIFY_MAX_ROWS, err, sizeof err);
+            if (n == -1) {
+                /* a run that failed is a row that failed, shown, not left out */
+                fprintf(stderr, "%s\n", err);
+                memset(r, 0, sizeof *r);
+                const char *base = strrchr(files[f], '/');
+                snprintf(r->name, sizeof r->name, "%.40s", base ? base + 1 : files[f]);
+                char *dot = strstr(r->name, ".scene");
+                if (dot)
+                    *dot = '\0';
+                snprintf(r->quantity, sizeof r->quantity, "the run failed: %.110s", err);
+                r->measured = r->analytic = r->error = NAN;
+                n = 1;
+            } else if (n < 0) {
+                fprintf(stderr, "%s\n", err);
+                status = 2;
+                continue;
+            } else {
+                fprintf(stderr, "fluid verify: %s: %.1f s\n", files[f], util_now() - t0);
+            }
+            for (int k = 0; k < n && solvers[v]; k++) {
+                size_t l = strlen(r[k].name);
+                snprintf(r[k].name + l, sizeof r[k].name - l, " [%s]", solvers[v]);
+            }
+            for (int k = 0; k < n; k++)
+                status = r[k].pass || status == 2 ? status : 1;
+            nrows += n;
         }
-        fprintf(stderr, "fluid verify: %s: %.1f s\n", files[f], util_now() - t0);
-        for (int k = 0; k < n; k++)
-            status = all[nrows + k].pass || status == 2 ? status : 1;
-        nrows += n;
-    }
     if (all)
         verify_print(stdout, all, nrows);
     free(all);

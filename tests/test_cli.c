@@ -176,6 +176,33 @@ static void test_readme_keys_current(void **state)
     free(out);
 }
 
+/* fluid verify --solver: a bad value is a usage error; a case whose run
+ * fails is a FAIL row in the table that says why (not left out), tagged
+ * with the solver, and the exit status is 1. */
+static void test_verify_solver_rows(void **state)
+{
+    (void)state;
+    char err[4096];
+    assert_int_equal(run_fluid(err, sizeof err, "verify", "--solver", "sph", NULL), 2);
+    assert_non_null(strstr(err, "expected mueller, dfsph or both"));
+    const char *bin = getenv("FLUID_BIN") ? getenv("FLUID_BIN") : "build/fluid";
+    char cmd[768];
+    snprintf(cmd, sizeof cmd,
+             "%s verify scenes/verification/hydrostatic_2d_dfsph.scene --solver dfsph "
+             "--set fluid.max_iterations=1 --set fluid.max_density_error=1e-9 2>/dev/null",
+             bin);
+    FILE *p = popen(cmd, "r");
+    assert_non_null(p);
+    char out[8192];
+    size_t n = fread(out, 1, sizeof out - 1, p);
+    out[n] = '\0';
+    int st = pclose(p);
+    assert_true(WIFEXITED(st) && WEXITSTATUS(st) == 1);
+    assert_non_null(strstr(out, "| hydrostatic_2d_dfsph [dfsph] | the run failed: "));
+    assert_non_null(strstr(out, "did not converge"));
+    assert_non_null(strstr(out, "| - | - | - | - | FAIL |"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -184,6 +211,7 @@ int main(void)
         cmocka_unit_test(test_bad_scene_exits_2_and_writes_nothing),
         cmocka_unit_test(test_tower_run_outputs),
         cmocka_unit_test(test_tower_film),
+        cmocka_unit_test(test_verify_solver_rows),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
