@@ -426,7 +426,7 @@ static const char *const visc_method_names[] = {"auto", "explicit", "implicit", 
 static const char *const axes_names[] = {"none", "x", "y", "x y", "z", "x z", "y z", "x y z", NULL};
 static const char *const verify_names[] = {"none", "hydrostatic", "still_water", "poiseuille",
                                            "taylor_green", "dam_break", "drop", "drop_oscillation",
-                                           "standing_wave", NULL};
+                                           "standing_wave", "contact_angle", NULL};
 
 #define INF HUGE_VAL
 #define S_(f) offsetof(struct scene_common, f)

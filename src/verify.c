@@ -54,6 +54,13 @@
  *                bulk damping of a standing wave between free-slip walls
  *                (Lamb, Hydrodynamics, 1932, sec. 348), against the set one:
  *                the numerical viscosity of a free-surface flow.
+ *   contact_angle  a 2D square of liquid on a plate ([collider] plane, normal
+ *                +y) with surface tension and no gravity spreads or rounds:
+ *                the angle of its cap, 2 atan(2 H / W) from its contact width
+ *                and height over the last 20% of the run (180 degrees once it
+ *                has left the plate), against Young's cos theta = 2 a - 1,
+ *                the angle the colour model implies for adhesion a (a wall
+ *                counted as a liquid fraction a), within 15 degrees.
  *   dam_break    a column (the first block, twice as high as wide) collapses:
  *                its front at every frame against the experiments of
  *                Koshizuka and Oka and of Martin and Moyce (dambreak.h), the
@@ -540,6 +547,62 @@ static int case_standing_wave(const struct scene *sc, struct sph *s, struct veri
     return 2;
 }
 
+/* contact_angle (see the top): the angle of the cap on the plate, from its
+ * contact width W (the particles within 1.5 spacings of the plate, plus a
+ * spacing) and height H (the highest particle plus half a spacing):
+ * theta = 2 atan(2 H / W), the angle of a circular cap; 180 degrees once the
+ * liquid has left the plate. */
+static double cap_angle(const struct sph *s, const struct collider *plate)
+{
+    const struct sph_particles *P = &s->P;
+    const double sp = s->prm.spacing, y0 = plate->d;
+    double lo = HUGE_VAL, hi = -HUGE_VAL, top = -HUGE_VAL;
+    for (int i = 0; i < P->n; i++) {
+        top = fmax(top, P->y[i]);
+        if (P->y[i] - y0 < 1.5 * sp)
+            lo = fmin(lo, P->x[i]), hi = fmax(hi, P->x[i]);
+    }
+    if (!(hi >= lo))
+        return 180.0;
+    double W = hi - lo + sp, H = top + 0.5 * sp - y0;
+    return 2.0 * atan(2.0 * H / W) * 180.0 / M_PI;
+}
+
+static int case_contact_angle(const struct scene *sc, struct sph *s, struct verify_row *rows,
+                              char *err, size_t cap)
+{
+    const struct collider *plate = NULL;
+    for (int c = 0; c < s->ncol && !plate; c++)
+        if (s->col[c].shape == SHAPE_PLANE && s->col[c].n[1] > 0.999999)
+            plate = &s->col[c];
+    if (drop_checks(sc, s, "contact_angle", err, cap))
+        return -2;
+    if (!plate || s->prm.dim != 2) {
+        snprintf(err, cap, "%s: [verify] case = contact_angle needs dim = 2 and a [collider] "
+                           "shape = plane with normal = 0 1 (the plate)",
+                 sc->path);
+        return -2;
+    }
+    const double T = sc->scene.duration, t0 = 0.8 * T, a = plate->adhesion;
+    if (run_to(s, t0, err, cap))
+        return -1;
+    double sum = 0;
+    for (int k = 1; k <= SNAPSHOTS; k++) {
+        if (run_to(s, t0 + (T - t0) * k / SNAPSHOTS, err, cap))
+            return -1;
+        sum += cap_angle(s, plate);
+    }
+    /* the colour model's Young: a wall of adhesion a counts as a liquid
+     * fraction a, so sigma_sv - sigma_sl = sigma (2 a - 1) */
+    double young = acos(fmax(-1.0, fmin(1.0, 2 * a - 1))) * 180.0 / M_PI;
+    char q[128];
+    snprintf(q, sizeof q, "contact angle (deg), adhesion %g, vs Young's cos theta = 2 a - 1", a);
+    row(&rows[0], sc->scene.name, q, sum / SNAPSHOTS, young, 15.0, 1);
+    rows[0].error = fabs(rows[0].error);
+    rows[0].pass = rows[0].error <= rows[0].tolerance;
+    return 1;
+}
+
 static int case_taylor_green(const struct scene *sc, struct sph *s, struct verify_row *rows,
                              char *err, size_t cap)
 {
@@ -596,7 +659,7 @@ int verify_scene(const char *path, const char *const *sets, int nsets, struct ve
     if (sc->scene.kind != SCENE_SPH || sc->verify.kind == VERIFY_NONE) {
         snprintf(err, errcap, "%s: [verify] case: expected a verification case (hydrostatic | "
                               "still_water | poiseuille | taylor_green | dam_break | drop | "
-                              "drop_oscillation | standing_wave), got none",
+                              "drop_oscillation | standing_wave | contact_angle), got none",
                  path);
         goto done;
     }
@@ -627,6 +690,9 @@ int verify_scene(const char *path, const char *const *sets, int nsets, struct ve
         break;
     case VERIFY_STANDING_WAVE:
         rc = case_standing_wave(sc, s, rows, err, errcap);
+        break;
+    case VERIFY_CONTACT_ANGLE:
+        rc = case_contact_angle(sc, s, rows, err, errcap);
         break;
     }
 done:

@@ -108,6 +108,25 @@ static void test_standing_wave(void **state)
     assert_true(r[1].measured > 1e-3 && r[1].measured < 0.05);
 }
 
+/* The contact angle at 1 mm and 0.3 s (test_surface's size): the
+ * non-wetting plate lets the square leave (180 degrees, Young's answer for
+ * adhesion 0, a passing row); the wetting one holds a cap flatter than 60
+ * degrees (measured 22-35 at the shipped size; Young says 0, the row
+ * fails there, as the README states). */
+static void test_contact_angle(void **state)
+{
+    (void)state;
+    struct verify_row r[VERIFY_MAX_ROWS];
+    const char *sets[] = {"scene.duration=0.3", "fluid.particle_spacing=0.001",
+                          "fluid.kernel_radius=0.003"};
+    assert_int_equal(run("scenes/verification/contact_angle_nonwetting_2d.scene", sets, 3, r), 1);
+    assert_true(r[0].pass);
+    assert_double_equal(r[0].measured, 180.0, 1e-9);
+    assert_int_equal(run("scenes/verification/contact_angle_wetting_2d.scene", sets, 3, r), 1);
+    assert_true(r[0].measured > 0 && r[0].measured < 60);
+    assert_double_equal(r[0].analytic, 0.0, 1e-9);
+}
+
 /* A scene without a case is refused with the file named. */
 static void test_not_a_case(void **state)
 {
@@ -129,6 +148,7 @@ int main(void)
         cmocka_unit_test(test_hydrostatic_3d_corners),
         cmocka_unit_test(test_implicit_corners_detected),
         cmocka_unit_test(test_standing_wave),
+        cmocka_unit_test(test_contact_angle),
         cmocka_unit_test(test_not_a_case),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
