@@ -14,6 +14,8 @@
  *      (implicit viscosity: then v* <- the solve of sph_viscosity.c)
  *   -> the constant-density solve: v* such that the density predicted at
  *      t + dt is rho0 (sec. 4.1, warm started)
+ *   -> pairs about to come closer than SPH_DFSPH_CONTACT spacings stop
+ *      approaching (a free surface has no pressure to keep them apart)
  *   -> x += dt v.
  *
  * Both solves find stiffnesses pr_i = p_i / rho_i^2 >= 0 whose pressure
@@ -418,6 +420,48 @@ static int hydrostatic_start(struct sph *s)
     return 0;
 }
 
+/* The contact of SPH_DFSPH_CONTACT (sph.h), on the final velocities, over
+ * the step's pairs: each particle's change from its own pairs and the old
+ * velocities, so the result does not depend on the threads, and a pair's
+ * two changes cancel exactly (its predicted separation and approach speed
+ * are the same numbers from both ends).  Uses the solves' scratch arrays. */
+static void pair_contact(struct sph *s, double dt)
+{
+    struct sph_particles *P = &s->P;
+    struct sph_dfsph *d = &s->dfsph;
+    const struct grid *g = &s->grid;
+    const int n = P->n, dim = s->prm.dim, per = sph_any_periodic(s);
+    const double rc = SPH_DFSPH_CONTACT * s->prm.spacing;
+    double *dvx = d->src, *dvy = d->res, *dvz = d->ap;
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; i++) {
+        double ax = 0, ay = 0, az = 0;
+        const double xi = P->x[i] + dt * P->vx[i], yi = P->y[i] + dt * P->vy[i],
+                     zi = P->z[i] + dt * P->vz[i];
+        for (size_t q = d->off[i], e = q + (size_t)d->cnt[i]; q < e; q++) {
+            const int j = d->nj[q];
+            double dx, dy, dz;
+            SEPARATION(g, per, dim, xi, yi, zi, P->x[j] + dt * P->vx[j],
+                       P->y[j] + dt * P->vy[j], P->z[j] + dt * P->vz[j], dx, dy, dz);
+            double r2 = dx * dx + dy * dy + dz * dz;
+            if (!(r2 < rc * rc) || r2 == 0)
+                continue;
+            double r = sqrt(r2), nx = dx / r, ny = dy / r, nz = dz / r;
+            double vn = (P->vx[i] - P->vx[j]) * nx + (P->vy[i] - P->vy[j]) * ny +
+                        (P->vz[i] - P->vz[j]) * nz;
+            if (vn < 0) /* approaching */
+                ax -= 0.5 * vn * nx, ay -= 0.5 * vn * ny, az -= 0.5 * vn * nz;
+        }
+        dvx[i] = ax, dvy[i] = ay, dvz[i] = az;
+    }
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; i++) {
+        P->vx[i] += dvx[i];
+        P->vy[i] += dvy[i];
+        P->vz[i] += dvz[i];
+    }
+}
+
 int sph_dfsph_step(struct sph *s, double dt, char *err, size_t cap)
 {
     struct sph_particles *P = &s->P;
@@ -460,6 +504,7 @@ int sph_dfsph_step(struct sph *s, double dt, char *err, size_t cap)
     }
     double t3 = util_now();
     d->density_iterations = solve(s, dt, 0, &d->density_error);
+    pair_contact(s, dt);
     /* the pressure, for the outputs: p_i = pr_i rho_i^2; positions move
      * with v plus the XSPH correction of the force pass (as in mueller) */
     const int xs = s->prm.xsph > 0;

@@ -350,6 +350,43 @@ static void test_wide_kernel_column(void **state)
     sph_destroy(s);
 }
 
+/* Two lone particles thrown at each other (no gravity, no walls, 1 m/s
+ * each): a lone particle has no pressure, so without the contact they pass
+ * through each other.  They must stop approaching before they come closer
+ * than SPH_DFSPH_CONTACT spacings (less one step's travel of what is left),
+ * stay in order, and keep their total momentum (zero) to round-off; the
+ * contact is inelastic, so their kinetic energy falls. */
+static const char two_particles[] =
+    "[scene]\nname = two\nkind = sph\ndim = 2\nduration = 0.1\ngravity = 0 0\n"
+    "[fluid]\nsolver = dfsph\nparticle_spacing = 0.01\nkernel_radius = 0.02\n"
+    "viscosity = 0.001\nartificial_viscosity = 0\n"
+    "[domain]\nmin = -0.2 -0.2\nmax = 0.2 0.2\n"
+    "[block]\nmin = -0.03 0\nmax = -0.02 0.01\nvelocity = 1 0\n"
+    "[block]\nmin = 0.02 0\nmax = 0.03 0.01\nvelocity = -1 0\n";
+
+static void test_contact_keeps_pairs_apart(void **state)
+{
+    (void)state;
+    struct scene sc;
+    struct sph *s = scene_sim(two_particles, &sc);
+    char err[512];
+    assert_int_equal(s->P.n, 2);
+    double dmin = HUGE_VAL;
+    for (int k = 1; k <= 100; k++) {
+        assert_int_equal(sph_advance(s, 0.001 * k, err, sizeof err), 0);
+        dmin = fmin(dmin, hypot(s->P.x[1] - s->P.x[0], s->P.y[1] - s->P.y[0]));
+    }
+    int a = s->P.x[0] < s->P.x[1] ? 0 : 1, b = 1 - a; /* the left one */
+    double px = s->P.vx[0] + s->P.vx[1], ke = 0.5 * (s->P.vx[0] * s->P.vx[0] + s->P.vx[1] * s->P.vx[1]);
+    print_message("    closest %.3f spacings; momentum %.2g; kinetic energy / initial %.3f\n",
+                  dmin / 0.01, px, ke / 1.0);
+    assert_true(s->P.id[a] < s->P.id[b]); /* the one thrown from the left is still left */
+    assert_true(dmin >= 0.25 * 0.01);
+    assert_double_equal(px, 0.0, 1e-12);
+    assert_true(ke < 0.9);
+    sph_destroy(s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -361,6 +398,7 @@ int main(void)
         cmocka_unit_test(test_dambreak_comparison),
         cmocka_unit_test(test_jacobi_bound),
         cmocka_unit_test(test_wide_kernel_column),
+        cmocka_unit_test(test_contact_keeps_pairs_apart),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

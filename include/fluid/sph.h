@@ -262,6 +262,18 @@ double sph_dfsph_jacobi_bound(int dim, double spacing, double h);
  * lambda = 1.89) blew up, 0.4 (1.51) ran; so the margin 1.5 keeps omega
  * lambda 25% under the bound, and leaves omega = 1/2 at h = 2 s. */
 #define SPH_DFSPH_OMEGA_MARGIN 1.5
+
+/* DFSPH's contact: a pair of particles whose separation after the step
+ * would fall below SPH_DFSPH_CONTACT spacings stops approaching (the
+ * approaching part of their relative velocity along the line between them
+ * is removed, half from each: inelastic, momentum kept to the last bit).  A
+ * free surface has no pressure to keep its particles apart, and the cubic
+ * kernel's gradient vanishes at r = 0: measured, the surface of a 3D tank
+ * paired up to 0.023 spacings and a 3D drop put two particles on one point
+ * (3e-14 m); with the contact, 0.30 and 0.28.  A fluid at rest keeps its
+ * pairs beyond 0.3 spacings (the 2D tank and dam break: 0.35, unchanged to
+ * the bit). */
+#define SPH_DFSPH_CONTACT 0.3
 double sph_dfsph_omega(int dim, double spacing, double h);
 
 /* The mass that gives a full lattice of spacing s density rho0 with the
