@@ -90,6 +90,12 @@
 #define SAMPLES 100      /* kinetic energy samples (Taylor-Green) */
 #define MIN_PAIR_FRACTION 0.25 /* documented bound: min_pair_distance / spacing */
 
+/* How a row's error is taken (verify_row.absolute): relative to the
+ * analytic value; as measured - analytic against an upper bound; as
+ * |measured - analytic| in the quantity's own unit; as analytic - measured
+ * against a lower bound (the analytic value is then the bound). */
+enum { ROW_RELATIVE = 0, ROW_BOUND = 1, ROW_ABSOLUTE = 2, ROW_FLOOR = 3 };
+
 static void row(struct verify_row *r, const char *name, const char *quantity, double measured,
                 double analytic, double tol, int absolute)
 {
@@ -98,9 +104,12 @@ static void row(struct verify_row *r, const char *name, const char *quantity, do
     r->measured = measured;
     r->analytic = analytic;
     r->absolute = absolute;
-    r->error = absolute ? measured - analytic : fabs(measured - analytic) / fabs(analytic);
+    r->error = absolute == ROW_RELATIVE ? fabs(measured - analytic) / fabs(analytic)
+               : absolute == ROW_BOUND  ? measured - analytic
+               : absolute == ROW_FLOOR  ? analytic - measured
+                                        : fabs(measured - analytic);
     r->tolerance = tol;
-    r->pass = isfinite(r->error) && (absolute ? r->error <= tol : r->error <= tol);
+    r->pass = isfinite(r->error) && r->error <= tol;
 }
 
 static const struct collider *container(const struct sph *s)
@@ -215,7 +224,7 @@ static int case_tank(const struct scene *sc, struct sph *s, int kind, struct ver
         struct sph_stats st;
         sph_stats(s, NULL, NULL, &st);
         snprintf(q, sizeof q, "max speed after %g s (m/s), bound 0.01 sqrt(g H)", T);
-        row(&rows[0], name, q, st.v_max, 0.0, 0.01 * sqrt(g * H), 1);
+        row(&rows[0], name, q, st.v_max, 0.0, 0.01 * sqrt(g * H), ROW_BOUND);
         return 1;
     }
     if (run_to(s, t0, err, cap))
@@ -253,9 +262,7 @@ static int case_tank(const struct scene *sc, struct sph *s, int kind, struct ver
     row(&rows[2], name, q, rho0 * (1 + corner / ns), rho0, 0.02, 0);
     snprintf(q, sizeof q, "min_pair_distance / spacing (bound %.2f)", MIN_PAIR_FRACTION);
     double mp = s->min_pair_distance / s->prm.spacing;
-    row(&rows[3], name, q, mp, MIN_PAIR_FRACTION, 0, 1);
-    rows[3].error = MIN_PAIR_FRACTION - mp; /* passes when the distance is above the bound */
-    rows[3].pass = rows[3].error <= 0;
+    row(&rows[3], name, q, mp, MIN_PAIR_FRACTION, 0, ROW_FLOOR);
     return 4;
 }
 
@@ -291,11 +298,11 @@ static int case_dam_break(const struct scene *sc, struct sph *s, struct verify_r
     dambreak_front_errors(&geo, t, x, n, e, used);
     char q[100];
     snprintf(q, sizeof q, "front vs Koshizuka and Oka 1996, mean of %d points", used[0]);
-    row(&rows[0], sc->scene.name, q, e[0], 0.0, 0.03, 1);
+    row(&rows[0], sc->scene.name, q, e[0], 0.0, 0.03, ROW_BOUND);
     snprintf(q, sizeof q, "front vs Martin and Moyce 1952, %d points, raw", used[1]);
-    row(&rows[1], sc->scene.name, q, e[1], 0.0, 0.03, 1);
+    row(&rows[1], sc->scene.name, q, e[1], 0.0, 0.03, ROW_BOUND);
     snprintf(q, sizeof q, "front vs Martin and Moyce 1952, %d points, their lead removed", used[2]);
-    row(&rows[2], sc->scene.name, q, e[2], 0.0, 0.03, 1);
+    row(&rows[2], sc->scene.name, q, e[2], 0.0, 0.03, ROW_BOUND);
     rc = 3;
 done:
     free(t);
@@ -428,7 +435,7 @@ static int case_drop(const struct scene *sc, struct sph *s, struct verify_row *r
              dim == 3 ? "2 " : "");
     row(&rows[1], sc->scene.name, q, psum / SNAPSHOTS, jump, 0.15, 0);
     row(&rows[2], sc->scene.name, "roundness: largest / smallest surface radius - 1",
-        rmax > 0 ? rmax / rmin - 1 : NAN, 0, 0.1, 1);
+        rmax > 0 ? rmax / rmin - 1 : NAN, 0, 0.1, ROW_BOUND);
     return 3;
 }
 
@@ -597,9 +604,7 @@ static int case_contact_angle(const struct scene *sc, struct sph *s, struct veri
     double young = acos(fmax(-1.0, fmin(1.0, 2 * a - 1))) * 180.0 / M_PI;
     char q[128];
     snprintf(q, sizeof q, "contact angle (deg), adhesion %g, vs Young's cos theta = 2 a - 1", a);
-    row(&rows[0], sc->scene.name, q, sum / SNAPSHOTS, young, 15.0, 1);
-    rows[0].error = fabs(rows[0].error);
-    rows[0].pass = rows[0].error <= rows[0].tolerance;
+    row(&rows[0], sc->scene.name, q, sum / SNAPSHOTS, young, 15.0, ROW_ABSOLUTE);
     return 1;
 }
 

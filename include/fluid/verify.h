@@ -12,9 +12,11 @@ struct verify_row {
     char name[64];     /* the scene */
     char quantity[128]; /* what was measured, with its unit */
     double measured, analytic;
-    double error;      /* |measured - analytic| / |analytic| (or absolute, see abs) */
+    double error;      /* |measured - analytic| / |analytic| (or absolute, see below) */
     double tolerance;  /* the target on error */
-    int absolute;      /* error is absolute (analytic 0 or a bound), not relative */
+    int absolute;      /* 0: relative; 1: measured - analytic against an upper bound;
+                        * 2: |measured - analytic| in the quantity's unit; 3: analytic -
+                        * measured, the analytic value a lower bound */
     int pass;
 };
 
