@@ -13,13 +13,8 @@
 #include "fluid/scene.h"
 #include "fluid/verify.h"
 
-/* the verification case and the spacing its tank is drawn for */
+/* the verification case; its tank, spacing and duration are read from it */
 #define WAVE_SCENE "scenes/verification/standing_wave_2d.scene"
-#define WAVE_SPACING 0.01  /* m */
-#define WAVE_DURATION 5.0  /* s at WAVE_SPACING: 4.2 periods */
-#define WAVE_LENGTH 80.0   /* spacings */
-#define WAVE_DEPTH 24.0    /* spacings */
-#define WAVE_BOX 60.0      /* spacings: the box's height */
 
 /* [fluid] keys that are physics, not numerics: the wave runs without them */
 static int physics_key(const char *key)
@@ -58,21 +53,32 @@ int numerics_viscosity(const struct scene *sc, struct numerics_result *r)
 {
     memset(r, 0, sizeof *r);
     r->nu = r->mu = r->period_error = NAN;
-    const double dx = sc->fluid.particle_spacing, scale = dx / WAVE_SPACING;
+    const double dx = sc->fluid.particle_spacing;
     r->spacing = dx;
     char path[1024];
     /* found as the shipped studies find their scenes */
-    if (datadir_find(DATADIR_SCENE, WAVE_SCENE, path, sizeof path)) {
-        snprintf(r->why, sizeof r->why, "the verification case %s was not found", WAVE_SCENE);
+    struct scene *wave = malloc(sizeof *wave);
+    struct scene_error se;
+    if (!wave || datadir_find(DATADIR_SCENE, WAVE_SCENE, path, sizeof path) ||
+        scene_load(wave, path, NULL, 0, &se)) {
+        snprintf(r->why, sizeof r->why, "the verification case %s was not found or not read",
+                 WAVE_SCENE);
+        free(wave);
         return -1;
     }
+    /* the case's tank and duration scaled to dx: the same particles across
+     * and the same number of periods (the period goes as sqrt(length)) */
+    const double scale = dx / wave->fluid.particle_spacing;
+    const double *blo = wave->blocks[0].min, *bhi = wave->blocks[0].max;
+    const double *clo = wave->colliders[0].min, *chi = wave->colliders[0].max;
     char sets[48][128];
     int n = numerics_sets(sc, sets, 40);
-    snprintf(sets[n++], 128, "scene.duration=%.6g", WAVE_DURATION * sqrt(scale));
-    snprintf(sets[n++], 128, "block.min=0 0");
-    snprintf(sets[n++], 128, "block.max=%.6g %.6g", WAVE_LENGTH * dx, WAVE_DEPTH * dx);
-    snprintf(sets[n++], 128, "collider.min=0 0");
-    snprintf(sets[n++], 128, "collider.max=%.6g %.6g", WAVE_LENGTH * dx, WAVE_BOX * dx);
+    snprintf(sets[n++], 128, "scene.duration=%.6g", wave->scene.duration * sqrt(scale));
+    snprintf(sets[n++], 128, "block.min=%.6g %.6g", scale * blo[0], scale * blo[1]);
+    snprintf(sets[n++], 128, "block.max=%.6g %.6g", scale * bhi[0], scale * bhi[1]);
+    snprintf(sets[n++], 128, "collider.min=%.6g %.6g", scale * clo[0], scale * clo[1]);
+    snprintf(sets[n++], 128, "collider.max=%.6g %.6g", scale * chi[0], scale * chi[1]);
+    free(wave);
     const char *ptr[48];
     for (int i = 0; i < n; i++)
         ptr[i] = sets[i];

@@ -5,9 +5,9 @@
  * numerical keys ([fluid] solver, spacing, kernel radius, time step,
  * tolerances, artificial viscosity ...) and no viscosity of its own.
  *
- * The wave's tank is scaled to the scene's particle spacing (80 x 24
- * spacings of water in a box 60 spacings high, the verification case's
- * shape at 1 cm) and run for the same number of periods, so the figure is
+ * The case's tank is scaled to the scene's particle spacing (80 x 24
+ * spacings of water in a box 60 spacings high, as the case is drawn at 1
+ * cm) and run for the same number of periods, so the figure is
  * the numerical viscosity of those numerics on a gravity wave resolved by
  * 80 particles per half wavelength: a 3D scene is measured on the 2D wave at
  * its spacing.  Studies report it beside the viscosities they set
