@@ -374,15 +374,14 @@ static int write_tables(struct variant *vs, int n, const struct sweep_vary *vary
         if (numerics) {
             const struct numerics_result *r = &vs[vs[i].num_of].num;
             char a[UTIL_DOUBLE_CHARS], b[UTIL_DOUBLE_CHARS];
-            if (r->measured)
+            if (r->measured) {
                 fprintf(csv.fp, ",%s,%s", util_fmt_double(a, sizeof a, r->nu),
                         util_fmt_double(b, sizeof b, r->mu));
-            else
-                fprintf(csv.fp, ",,");
-            if (r->measured)
                 fprintf(md.fp, " %.3g | %.3g |", r->nu, r->mu);
-            else
+            } else {
+                fprintf(csv.fp, ",,");
                 fprintf(md.fp, " - | - |");
+            }
         }
         fprintf(csv.fp, ",%s\n", vs[i].status == 0 ? "ok" : "failed");
         fprintf(md.fp, " %s |", vs[i].status == 0 ? "ok" : "**failed**");
