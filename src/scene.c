@@ -518,6 +518,9 @@ static const struct key_def keys[] = {
      K_SPH, NULL, "", "dfsph: mean drho/dt dt / rho0 the divergence solve stops at"},
     {"fluid", "max_iterations", T_INT, FL(max_iterations), "300", 1, 100000, 0, K_SPH, NULL, "",
      "dfsph: iterations per solve; 5 unconverged steps in a row stop the run"},
+    {"fluid", "free_surface", T_BOOL, FL(free_surface), "true", 0, 0, 0, K_SPH, NULL, "",
+     "dfsph: false when the liquid fills its closed or periodic domain (no free surface): the "
+     "pressure may then pull as well as push (a two-sided solve by conjugate gradients)"},
     {"fluid", "boundary", T_ENUM, FL(boundary), "particles", 0, 0, 0, K_SPH, boundary_names, "",
      "walls: particles (Akinci boundary particles on every collider) | implicit (the seed's "
      "rho0 F(phi) correction)"},

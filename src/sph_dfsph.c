@@ -39,7 +39,10 @@
  * lattice: the lattice rearranges under gravity, whatever the solver.)
  * Only compression is corrected (pr >= 0): a free surface is never pulled
  * together.  The velocities change once, by dt a(pr), after
- * the last sweep.
+ * the last sweep.  A liquid that fills its domain (fluid.free_surface =
+ * false: a periodic box, a closed channel) has no surface to spare and
+ * pressure of either sign: its solves are two-sided, by conjugate
+ * gradients (solve_closed).
  *
  * Kernels: the density and the solves use the cubic spline (kernels.h), the
  * solves its gradient: the velocity change then changes the density that
@@ -118,7 +121,9 @@ double sph_dfsph_omega(int dim, double spacing, double h)
 void sph_dfsph_free(struct sph_dfsph *d)
 {
     free(d->alpha), free(d->kappa), free(d->kappa_v), free(d->src), free(d->ap), free(d->res);
-    free(d->bsum), free(d->cnt), free(d->off), free(d->nj), free(d->g);
+    free(d->bsum), free(d->cnt), free(d->off), free(d->nj), free(d->g), free(d->dir), free(d->z);
+    d->dir = d->z = NULL;
+    d->cgcap = 0;
     d->alpha = d->kappa = d->kappa_v = d->src = d->ap = d->res = d->bsum = NULL;
     d->cnt = d->nj = NULL;
     d->g = NULL;
@@ -369,6 +374,103 @@ static int solve(struct sph *s, double dt, int divergence, double *final)
     return it;
 }
 
+/* The solve of a fluid without a free surface (fluid.free_surface = false:
+ * it fills a closed or periodic domain).  The pressure may pull as well as
+ * push there, so the stiffnesses take either sign and the projection of
+ * solve() goes; what is left is linear, dt^k A(pr) = src, with A symmetric
+ * and negative semi-definite: the pressure accelerations are a = -D^T pr
+ * for the divergence D of pair_divergence (the derivative of (D f)_i by f_k,
+ * summed against pr, is sum_j (pr_k + pr_j) g_kj), so A = -D D^T.
+ * Conjugate gradients on -dt^k A converge in O(sqrt(condition)) sweeps
+ * where the Jacobi sweep needs O(condition), and the pressure of a closed
+ * flow is smooth over the whole domain (a Taylor-Green vortex's over 25
+ * spacings: measured, 5000 Jacobi sweeps a step still left it short).
+ * The source loses its mean: a closed domain's volume cannot change, so a
+ * mean compression (a disordered set sums to a lower density than the
+ * lattice) is not the solve's to remove, and the constant stiffness that
+ * would remove it is close to A's null space.  Preconditioner: the
+ * diagonal, alpha_i / dt^k.  The warm start is the whole last stiffness
+ * (a two-sided residual corrects a drift either way).  Returns the
+ * iterations, or -1 on OOM. */
+static int solve_closed(struct sph *s, double dt, int divergence, double *final)
+{
+    struct sph_dfsph *d = &s->dfsph;
+    const int n = s->P.n, maxit = s->prm.max_iterations;
+    const double rho0 = s->prm.rho0, tk = divergence ? dt : dt * dt;
+    const double eta = divergence ? s->prm.max_divergence_error : s->prm.max_density_error;
+    const double scale = (divergence ? dt : 1.0) / (rho0 * (n ? n : 1));
+    double *pr = divergence ? d->kappa_v : d->kappa, *r = d->src, *ap = d->ap;
+    if (d->cgcap < d->cap) {
+        double *a = realloc(d->dir, (size_t)d->cap * sizeof *a);
+        if (a)
+            d->dir = a;
+        double *b = realloc(d->z, (size_t)d->cap * sizeof *b);
+        if (b)
+            d->z = b;
+        if (!a || !b)
+            return -1;
+        d->cgcap = d->cap;
+    }
+    double *p = d->dir, *z = d->z;
+    const double *alpha = d->alpha;
+    density_rate(s, r);
+    double mean = 0;
+    for (int i = 0; i < n; i++) {
+        r[i] = divergence ? r[i] : s->P.rho[i] + dt * r[i] - rho0;
+        mean += r[i];
+    }
+    mean = n ? mean / n : 0.0;
+    /* r = b - M pr with M = -dt^k A and b the compression less its mean */
+    pressure_accel(s, pr);
+    accel_divergence(s, ap);
+    double err = 0, rz = 0;
+    for (int i = 0; i < n; i++) {
+        r[i] += tk * ap[i] - mean;
+        z[i] = alpha[i] / tk * r[i];
+        p[i] = z[i];
+        rz += r[i] * z[i];
+        err += fabs(r[i]);
+    }
+    err *= scale;
+    int it = 0;
+    while (it < maxit && err > eta) {
+        pressure_accel(s, p);
+        accel_divergence(s, ap);
+        /* sums in particle order: the run does not depend on the threads */
+        double pmp = 0;
+        for (int i = 0; i < n; i++)
+            pmp -= tk * p[i] * ap[i];
+        it++;
+        if (!(pmp > 0))
+            break; /* p in A's null space: nothing left to remove */
+        const double a = rz / pmp;
+        double rz1 = 0;
+        err = 0;
+        for (int i = 0; i < n; i++) {
+            pr[i] += a * p[i];
+            r[i] += a * tk * ap[i];
+            z[i] = alpha[i] / tk * r[i];
+            rz1 += r[i] * z[i];
+            err += fabs(r[i]);
+        }
+        err *= scale;
+        const double beta = rz > 0 ? rz1 / rz : 0.0;
+        rz = rz1;
+        for (int i = 0; i < n; i++)
+            p[i] = z[i] + beta * p[i];
+    }
+    pressure_accel(s, pr);
+    struct sph_particles *P = &s->P;
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; i++) {
+        P->vx[i] += dt * P->ax[i];
+        P->vy[i] += dt * P->ay[i];
+        P->vz[i] += dt * P->az[i];
+    }
+    *final = err;
+    return it;
+}
+
 /* The first step's warm start: the fluid at rest under gravity along -y,
  * each particle under the water above it: pr_i = rho0 g (top - y_i) /
  * rho_i^2, top the highest particle of its column (one spacing wide, along
@@ -482,7 +584,12 @@ int sph_dfsph_step(struct sph *s, double dt, char *err, size_t cap)
         return -2;
     }
     /* the divergence-free solve on the velocities the last step left */
-    d->divergence_iterations = solve(s, dt, 1, &d->divergence_error);
+    d->divergence_iterations = s->prm.closed ? solve_closed(s, dt, 1, &d->divergence_error)
+                                             : solve(s, dt, 1, &d->divergence_error);
+    if (d->divergence_iterations < 0) {
+        snprintf(err, cap, "out of memory for the pressure solve");
+        return -2;
+    }
     double t2 = util_now();
     /* non-pressure accelerations: the force pass with the pressure off */
     const int n = P->n;
@@ -503,7 +610,12 @@ int sph_dfsph_step(struct sph *s, double dt, char *err, size_t cap)
         return -2;
     }
     double t3 = util_now();
-    d->density_iterations = solve(s, dt, 0, &d->density_error);
+    d->density_iterations = s->prm.closed ? solve_closed(s, dt, 0, &d->density_error)
+                                          : solve(s, dt, 0, &d->density_error);
+    if (d->density_iterations < 0) {
+        snprintf(err, cap, "out of memory for the pressure solve");
+        return -2;
+    }
     pair_contact(s, dt);
     /* the pressure, for the outputs: p_i = pr_i rho_i^2; positions move
      * with v plus the XSPH correction of the force pass (as in mueller) */

@@ -123,6 +123,7 @@ void sph_params_from_scene(struct sph_params *p, const struct scene *sc)
     p->max_density_error = f->max_density_error;
     p->max_divergence_error = f->max_divergence_error;
     p->max_iterations = f->max_iterations;
+    p->closed = !f->free_surface;
     p->p_background = f->background_pressure;
     for (int d = 0; d < 3; d++)
         p->periodic[d] = sc->domain.present && d < p->dim && (sc->domain.periodic >> d & 1);

@@ -104,34 +104,39 @@ static void test_momentum_conserved(void **state)
     /* A periodic square without gravity or walls, moving at 0.1 m/s with a
      * Taylor-Green vortex on top: the pressure accelerations m (pr_i + pr_j)
      * grad W_ij are antisymmetric pair terms, so the total momentum stays
-     * 0.1 m/s times the mass to round-off (1e-12 of it) after 40 steps.
-     * (A loose max_density_error: a fluid with no free surface cannot
-     * converge a one-sided solve, see the README; momentum does not depend
-     * on it.) */
-    struct scene sc;
-    struct sph *s = scene_sim(
-        "[scene]\nname = tg\nkind = sph\ndim = 2\nduration = 1\ngravity = 0 0\n"
-        "[domain]\nmin = 0 0\nmax = 0.2 0.2\nperiodic = x y\n"
-        "[fluid]\nsolver = dfsph\nparticle_spacing = 0.01\nkernel_radius = 0.02\n"
-        "viscosity = 0.001\nartificial_viscosity = 0\nmax_density_error = 0.05\n"
-        "[block]\nmin = 0 0\nmax = 0.2 0.2\nvelocity = 0.1 0\ntaylor_green = 0.5\n",
-        &sc);
-    char err[512];
-    double m = s->prm.mass * s->P.n;
-    for (int k = 0; k < 40; k++)
-        if (sph_step(s, 1e-3, err, sizeof err)) {
-            print_error("step %d: %s\n", k, err);
-            fail();
-        }
-    double px = 0, py = 0;
-    for (int i = 0; i < s->P.n; i++)
-        px += s->prm.mass * s->P.vx[i], py += s->prm.mass * s->P.vy[i];
-    print_message("    momentum %.17g %.3g (expected %.17g 0), %d iterations\n", px, py, 0.1 * m,
-                  s->dfsph.density_iterations);
-    assert_true(s->dfsph.density_iterations >= 2); /* the solve did work */
-    assert_double_equal(px, 0.1 * m, 1e-12 * 0.1 * m);
-    assert_double_equal(py, 0.0, 1e-12 * 0.1 * m);
-    sph_destroy(s);
+     * 0.1 m/s times the mass to round-off (1e-12 of it) after 40 steps, with
+     * the one-sided solve (a loose max_density_error: the fluid has no free
+     * surface, which it cannot converge on) and with the two-sided one of
+     * free_surface = false (conjugate gradients, the default target). */
+    const char *modes[] = {"max_density_error = 0.05\n", "free_surface = false\n"};
+    for (int k = 0; k < 2; k++) {
+        char text[1024];
+        snprintf(text, sizeof text,
+                 "[scene]\nname = tg\nkind = sph\ndim = 2\nduration = 1\ngravity = 0 0\n"
+                 "[domain]\nmin = 0 0\nmax = 0.2 0.2\nperiodic = x y\n"
+                 "[fluid]\nsolver = dfsph\nparticle_spacing = 0.01\nkernel_radius = 0.02\n"
+                 "viscosity = 0.001\nartificial_viscosity = 0\n%s"
+                 "[block]\nmin = 0 0\nmax = 0.2 0.2\nvelocity = 0.1 0\ntaylor_green = 0.5\n",
+                 modes[k]);
+        struct scene sc;
+        struct sph *s = scene_sim(text, &sc);
+        char err[512];
+        double m = s->prm.mass * s->P.n;
+        for (int step = 0; step < 40; step++)
+            if (sph_step(s, 1e-3, err, sizeof err)) {
+                print_error("step %d: %s\n", step, err);
+                fail();
+            }
+        double px = 0, py = 0;
+        for (int i = 0; i < s->P.n; i++)
+            px += s->prm.mass * s->P.vx[i], py += s->prm.mass * s->P.vy[i];
+        print_message("    %s    momentum %.17g %.3g (expected %.17g 0), %d iterations\n", modes[k],
+                      px, py, 0.1 * m, s->dfsph.density_iterations);
+        assert_true(s->dfsph.density_iterations + s->dfsph.divergence_iterations >= 2);
+        assert_double_equal(px, 0.1 * m, 1e-12 * 0.1 * m);
+        assert_double_equal(py, 0.0, 1e-12 * 0.1 * m);
+        sph_destroy(s);
+    }
 }
 
 static void test_unconverged_stops(void **state)

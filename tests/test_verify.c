@@ -127,6 +127,28 @@ static void test_contact_angle(void **state)
     assert_double_equal(r[0].analytic, 0.0, 1e-9);
 }
 
+/* Taylor-Green at Re = 100 with dfsph (the shipped 50 x 50 box) over its
+ * first 0.3 s, while the particles still sit near their lattice: with
+ * fluid.free_surface = false the two-sided solve (conjugate gradients)
+ * leaves the kinetic energy decaying at the set viscosity, measured 1.0005
+ * times it; asserted within 5%, half the row's tolerance.  The one-sided
+ * solve of a free-surface fluid cannot hold the vortex's low-pressure
+ * centres together (no pressure below zero): measured 3.8 times the set
+ * viscosity, asserted above 2.  (Over the whole 1 s both lose more as the
+ * particles disorder: 1.61 and 4.34, the row the README reports.) */
+static void test_taylor_green_closed(void **state)
+{
+    (void)state;
+    struct verify_row r[VERIFY_MAX_ROWS];
+    const char *sets[] = {"scene.duration=0.3", "fluid.solver=dfsph"};
+    assert_int_equal(run("scenes/verification/taylor_green_2d.scene", sets, 2, r), 1);
+    assert_double_equal(r[0].measured, 1.0, 0.05);
+    const char *open_[] = {"scene.duration=0.3", "fluid.solver=dfsph",
+                           "fluid.free_surface=true"};
+    assert_int_equal(run("scenes/verification/taylor_green_2d.scene", open_, 3, r), 1);
+    assert_true(r[0].measured > 2.0);
+}
+
 /* A scene without a case is refused with the file named. */
 static void test_not_a_case(void **state)
 {
@@ -149,6 +171,7 @@ int main(void)
         cmocka_unit_test(test_implicit_corners_detected),
         cmocka_unit_test(test_standing_wave),
         cmocka_unit_test(test_contact_angle),
+        cmocka_unit_test(test_taylor_green_closed),
         cmocka_unit_test(test_not_a_case),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

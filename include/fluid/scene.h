@@ -79,6 +79,7 @@ struct scene_fluid {
     double max_density_error;    /* dfsph, fraction */
     double max_divergence_error; /* dfsph, fraction */
     int max_iterations;          /* dfsph */
+    int free_surface;            /* bool, dfsph: false = the fluid fills a closed or periodic domain */
     double background_pressure;  /* Pa */
     double dt;                   /* s; NAN = auto */
     double cfl;                  /* lambda in lambda h / (c + v_max) */

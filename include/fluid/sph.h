@@ -87,6 +87,8 @@ struct sph_params {
     double max_density_error;    /* dfsph: mean compression target, fraction of rho0 */
     double max_divergence_error; /* dfsph: mean drho/dt dt / rho0 target */
     int max_iterations;          /* dfsph: per solve */
+    int closed;                  /* dfsph: the fluid fills its domain (no free surface): the
+                                  * solves are two-sided (sph_dfsph.c) */
     int viscosity_method;        /* enum sph_visc_method */
     double sigma;                /* N/m, surface tension (0 = none) */
 };
@@ -99,6 +101,8 @@ struct sph_dfsph {
     double *src;     /* scratch: the solve's source term */
     double *ap;      /* scratch: the density rate of the pressure accelerations */
     double *res;     /* scratch: the compression left per particle */
+    double *dir, *z; /* closed: the conjugate gradients' direction and preconditioned residual */
+    int cgcap;
     /* the step's pairs: particle i's fluid neighbours nj[off[i] .. off[i] +
      * cnt[i]) with g = m grad W_ij (3 floats per pair), bsum_i = sum_b psi_b
      * grad W_ib */
