@@ -995,7 +995,8 @@ static void pressure_pass(struct sph *s)
  * the fluid's own viscosity; v_b is the extrapolated wall velocity of Morris
  * et al. (below), without which a Poiseuille channel ran 12% too fast. */
 static inline __attribute__((always_inline)) double force_one(struct sph *s, int i,
-                                                               const int dim, const int per)
+                                                               const int dim, const int per,
+                                                               const int press)
 {
     struct sph_particles *P = &s->P;
     const struct grid *g = &s->grid;
@@ -1033,10 +1034,16 @@ static inline __attribute__((always_inline)) double force_one(struct sph *s, int
             double r = sqrt(r2);
             double hr = h - r;
             double rhoj = rho[j], irhoj = irho[j];
+            double dvx = vx[j] - vxi, dvy = vy[j] - vyi, dvz = dim == 3 ? vz[j] - vzi : 0.0;
+            double lap = 0.5 * (mui + muv[j]) * k->c_visc * hr * irhoj; /* mu_ij: the mean */
+            gx += dvx * lap;
+            gy += dvy * lap;
+            gz += dvz * lap;
+            if (!press)
+                continue; /* viscosity only (sph_force_pass) */
             /* grad W_spiky = gw * (dx, dy, dz), gw = -Cs (h - r)^2 / r */
             double gw = r > 0 ? -cs * hr * hr / r : 0.0;
             double coef = -m * (pi + pr[j]) * irhoi * irhoj;
-            double dvx = vx[j] - vxi, dvy = vy[j] - vyi, dvz = dim == 3 ? vz[j] - vzi : 0.0;
             if (alpha > 0) {
                 /* only approaching pairs (v_ij . r_ij < 0); written without a
                  * branch, which would mispredict half the time */
@@ -1049,10 +1056,6 @@ static inline __attribute__((always_inline)) double force_one(struct sph *s, int
             fx += coef * gw * dx;
             fy += coef * gw * dy;
             fz += coef * gw * dz;
-            double lap = 0.5 * (mui + muv[j]) * k->c_visc * hr * irhoj; /* mu_ij: the mean */
-            gx += dvx * lap;
-            gy += dvy * lap;
-            gz += dvz * lap;
             if (eps > 0) {
                 double d = h2 - r2;
                 double w = k->c_poly6 * d * d * d * m / (0.5 * (rhoi + rhoj));
@@ -1086,14 +1089,17 @@ static inline __attribute__((always_inline)) double force_one(struct sph *s, int
                 if (!(r2 < h2))
                     continue;
                 double r = sqrt(r2), hr = h - r, psi = B->psi[b];
-                double gw = kernel_poly6_grad_over_r(k, r2); /* grad W_poly6 = gw (x_i - x_b) */
-                /* p_b = p_i + rho_i g . (x_b - x_i), clamped like p */
-                double pb = pi - rhoi * (q->g[0] * dx + q->g[1] * dy + q->g[2] * dz);
-                pb = clamp && pb < 0 ? 0.0 : pb;
-                double cb = psi * (pi + pb) * gw;
-                bpx += cb * dx;
-                bpy += cb * dy;
-                bpz += cb * dz;
+                if (press) {
+                    /* grad W_poly6 = gw (x_i - x_b) */
+                    double gw = kernel_poly6_grad_over_r(k, r2);
+                    /* p_b = p_i + rho_i g . (x_b - x_i), clamped like p */
+                    double pb = pi - rhoi * (q->g[0] * dx + q->g[1] * dy + q->g[2] * dz);
+                    pb = clamp && pb < 0 ? 0.0 : pb;
+                    double cb = psi * (pi + pb) * gw;
+                    bpx += cb * dx;
+                    bpy += cb * dy;
+                    bpz += cb * dz;
+                }
                 double fric = B->friction[b];
                 if (fric > 0) {
                     /* no slip: v_i - v_b = beta v_i (sph_internal.h) */
@@ -1126,21 +1132,30 @@ static inline __attribute__((always_inline)) double force_one(struct sph *s, int
     return ax * ax + ay * ay + az * az;
 }
 
-#define FORCE_VARIANT(name, DIM, PER)                                                             \
+#define FORCE_VARIANT(name, DIM, PER, PRESS)                                                      \
     SPH_CLONES static double name(struct sph *s, int i)                                           \
     {                                                                                             \
-        return force_one(s, i, DIM, PER);                                                         \
+        return force_one(s, i, DIM, PER, PRESS);                                                  \
     }
-FORCE_VARIANT(force_one2, 2, 0)
-FORCE_VARIANT(force_one3, 3, 0)
-FORCE_VARIANT(force_one2p, 2, 1)
-FORCE_VARIANT(force_one3p, 3, 1)
+FORCE_VARIANT(force_one2, 2, 0, 1)
+FORCE_VARIANT(force_one3, 3, 0, 1)
+FORCE_VARIANT(force_one2p, 2, 1, 1)
+FORCE_VARIANT(force_one3p, 3, 1, 1)
+/* viscosity only: no pressure (dfsph solves for it), no artificial
+ * viscosity, no XSPH; the terms it skips are zeros there */
+FORCE_VARIANT(visc_one2, 2, 0, 0)
+FORCE_VARIANT(visc_one3, 3, 0, 0)
+FORCE_VARIANT(visc_one2p, 2, 1, 0)
+FORCE_VARIANT(visc_one3p, 3, 1, 0)
 
 void sph_force_pass(struct sph *s)
 {
     const int n = s->P.n, per = sph_any_periodic(s);
-    double (*one)(struct sph *, int) = s->prm.dim == 3 ? (per ? force_one3p : force_one3)
-                                                       : (per ? force_one2p : force_one2);
+    const int visc_only = !s->pressure_forces && !(s->prm.alpha > 0) && !(s->prm.xsph > 0);
+    double (*one)(struct sph *, int) =
+        visc_only ? (s->prm.dim == 3 ? (per ? visc_one3p : visc_one3) : (per ? visc_one2p : visc_one2))
+                  : (s->prm.dim == 3 ? (per ? force_one3p : force_one3)
+                                     : (per ? force_one2p : force_one2));
     double amax = 0;
 #pragma omp parallel for schedule(static) reduction(max : amax)
     for (int i = 0; i < n; i++) {

@@ -121,8 +121,8 @@ double sph_dfsph_omega(int dim, double spacing, double h)
 void sph_dfsph_free(struct sph_dfsph *d)
 {
     free(d->alpha), free(d->kappa), free(d->kappa_v), free(d->src), free(d->ap), free(d->res);
-    free(d->bsum), free(d->cnt), free(d->off), free(d->nj), free(d->g), free(d->dir), free(d->z);
-    d->dir = d->z = NULL;
+    free(d->bsum), free(d->cnt), free(d->off), free(d->nj), free(d->g), free(d->dir), free(d->z), free(d->a3);
+    d->dir = d->z = d->a3 = NULL;
     d->cgcap = 0;
     d->alpha = d->kappa = d->kappa_v = d->src = d->ap = d->res = d->bsum = NULL;
     d->cnt = d->nj = NULL;
@@ -149,6 +149,10 @@ int sph_dfsph_reserve(struct sph_dfsph *d, int n)
     if (!b)
         return -1;
     d->bsum = b;
+    b = realloc(d->a3, 3 * (size_t)cap * sizeof *b);
+    if (!b)
+        return -1;
+    d->a3 = b;
     int *c = realloc(d->cnt, (size_t)cap * sizeof *c);
     if (!c)
         return -1;
@@ -255,17 +259,18 @@ static void density_rate(struct sph *s, double *rate)
     pair_divergence(s, s->P.vx, s->P.vy, s->P.vz, rate);
 }
 
-/* The pressure accelerations of the stiffnesses pr (p / rho^2) into P->ax,
- * ay, az:  a_i = -sum_j (pr_i + pr_j) g_ij - pr_i B_i. */
+/* The pressure accelerations of the stiffnesses pr (p / rho^2) into d->a3
+ * (x, y, z of each particle side by side: the divergence below gathers a
+ * neighbour's three in one cache line, not three):
+ *   a_i = -sum_j (pr_i + pr_j) g_ij - pr_i B_i. */
 static void pressure_accel(struct sph *s, const double *pr)
 {
-    struct sph_particles *P = &s->P;
-    const struct sph_dfsph *d = &s->dfsph;
-    const int n = P->n;
+    struct sph_dfsph *d = &s->dfsph;
+    const int n = s->P.n;
     const double *bs = d->bsum;
     const float *gv = d->g;
     const int *nj = d->nj;
-    double *ax = P->ax, *ay = P->ay, *az = P->az;
+    double *a3 = d->a3;
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < n; i++) {
         double ki = pr[i], fx = ki * bs[3 * i], fy = ki * bs[3 * i + 1], fz = ki * bs[3 * i + 2];
@@ -273,13 +278,43 @@ static void pressure_accel(struct sph *s, const double *pr)
             double kij = ki + pr[nj[q]];
             fx += kij * gv[3 * q], fy += kij * gv[3 * q + 1], fz += kij * gv[3 * q + 2];
         }
-        ax[i] = -fx, ay[i] = -fy, az[i] = -fz;
+        a3[3 * i] = -fx, a3[3 * i + 1] = -fy, a3[3 * i + 2] = -fz;
     }
 }
 
+/* pair_divergence of the accelerations in d->a3 */
 static void accel_divergence(struct sph *s, double *out)
 {
-    pair_divergence(s, s->P.ax, s->P.ay, s->P.az, out);
+    const struct sph_dfsph *d = &s->dfsph;
+    const int n = s->P.n;
+    const double *bs = d->bsum, *a = d->a3;
+    const float *gv = d->g;
+    const int *nj = d->nj;
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; i++) {
+        const double ax = a[3 * i], ay = a[3 * i + 1], az = a[3 * i + 2];
+        double r = ax * bs[3 * i] + ay * bs[3 * i + 1] + az * bs[3 * i + 2];
+        for (size_t q = d->off[i], e = q + (size_t)d->cnt[i]; q < e; q++) {
+            const double *aj = a + 3 * (size_t)nj[q];
+            r += (ax - aj[0]) * gv[3 * q] + (ay - aj[1]) * gv[3 * q + 1] +
+                 (az - aj[2]) * gv[3 * q + 2];
+        }
+        out[i] = r;
+    }
+}
+
+/* v += dt a, a the pressure accelerations of d->a3 */
+static void apply_accel(struct sph *s, double dt)
+{
+    struct sph_particles *P = &s->P;
+    const double *a = s->dfsph.a3;
+    const int n = P->n;
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; i++) {
+        P->vx[i] += dt * a[3 * i];
+        P->vy[i] += dt * a[3 * i + 1];
+        P->vz[i] += dt * a[3 * i + 2];
+    }
 }
 
 /* One solve (see the top): the stiffnesses pr_i >= 0 such that the pressure
@@ -364,12 +399,7 @@ static int solve(struct sph *s, double dt, int divergence, double *final)
             break;
     }
     pressure_accel(s, pr);
-#pragma omp parallel for schedule(static)
-    for (int i = 0; i < n; i++) {
-        P->vx[i] += dt * P->ax[i];
-        P->vy[i] += dt * P->ay[i];
-        P->vz[i] += dt * P->az[i];
-    }
+    apply_accel(s, dt);
     *final = err;
     return it;
 }
@@ -460,13 +490,7 @@ static int solve_closed(struct sph *s, double dt, int divergence, double *final)
             p[i] = z[i] + beta * p[i];
     }
     pressure_accel(s, pr);
-    struct sph_particles *P = &s->P;
-#pragma omp parallel for schedule(static)
-    for (int i = 0; i < n; i++) {
-        P->vx[i] += dt * P->ax[i];
-        P->vy[i] += dt * P->ay[i];
-        P->vz[i] += dt * P->az[i];
-    }
+    apply_accel(s, dt);
     *final = err;
     return it;
 }

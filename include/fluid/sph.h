@@ -101,6 +101,7 @@ struct sph_dfsph {
     double *src;     /* scratch: the solve's source term */
     double *ap;      /* scratch: the density rate of the pressure accelerations */
     double *res;     /* scratch: the compression left per particle */
+    double *a3;      /* scratch: the pressure accelerations, x y z side by side */
     double *dir, *z; /* closed: the conjugate gradients' direction and preconditioned residual */
     int cgcap;
     /* the step's pairs: particle i's fluid neighbours nj[off[i] .. off[i] +
