@@ -127,25 +127,29 @@ static void test_contact_angle(void **state)
     assert_double_equal(r[0].analytic, 0.0, 1e-9);
 }
 
-/* Taylor-Green at Re = 100 with dfsph (the shipped 50 x 50 box) over its
- * first 0.3 s, while the particles still sit near their lattice: with
+/* Taylor-Green at Re = 100 with dfsph at 50 x 50 (the shipped scene has
+ * 200 x 200) over its first 0.3 s, while the particles still sit near
+ * their lattice: with
  * fluid.free_surface = false the two-sided solve (conjugate gradients)
  * leaves the kinetic energy decaying at the set viscosity, measured 1.0005
  * times it; asserted within 5%, half the row's tolerance.  The one-sided
  * solve of a free-surface fluid cannot hold the vortex's low-pressure
  * centres together (no pressure below zero): measured 3.8 times the set
  * viscosity, asserted above 2.  (Over the whole 1 s both lose more as the
- * particles disorder: 1.61 and 4.34, the row the README reports.) */
+ * particles disorder at this size: 1.61 and 4.34; at the shipped 200 x 200
+ * the two-sided solve gives 1.05, the row the README reports.) */
 static void test_taylor_green_closed(void **state)
 {
     (void)state;
     struct verify_row r[VERIFY_MAX_ROWS];
-    const char *sets[] = {"scene.duration=0.3", "fluid.solver=dfsph"};
-    assert_int_equal(run("scenes/verification/taylor_green_2d.scene", sets, 2, r), 1);
+    const char *sets[] = {"scene.duration=0.3", "fluid.solver=dfsph",
+                          "fluid.particle_spacing=0.02", "fluid.kernel_radius=0.06"};
+    assert_int_equal(run("scenes/verification/taylor_green_2d.scene", sets, 4, r), 1);
     assert_double_equal(r[0].measured, 1.0, 0.05);
     const char *open_[] = {"scene.duration=0.3", "fluid.solver=dfsph",
+                           "fluid.particle_spacing=0.02", "fluid.kernel_radius=0.06",
                            "fluid.free_surface=true"};
-    assert_int_equal(run("scenes/verification/taylor_green_2d.scene", open_, 3, r), 1);
+    assert_int_equal(run("scenes/verification/taylor_green_2d.scene", open_, 5, r), 1);
     assert_true(r[0].measured > 2.0);
 }
 
