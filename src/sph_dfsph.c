@@ -121,9 +121,8 @@ double sph_dfsph_omega(int dim, double spacing, double h)
 void sph_dfsph_free(struct sph_dfsph *d)
 {
     free(d->alpha), free(d->kappa), free(d->kappa_v), free(d->src), free(d->ap), free(d->res);
-    free(d->bsum), free(d->cnt), free(d->off), free(d->nj), free(d->g), free(d->dir), free(d->z), free(d->a3);
-    d->dir = d->z = d->a3 = NULL;
-    d->cgcap = 0;
+    free(d->bsum), free(d->cnt), free(d->off), free(d->nj), free(d->g), free(d->dir), free(d->a3);
+    d->dir = d->a3 = NULL;
     d->alpha = d->kappa = d->kappa_v = d->src = d->ap = d->res = d->bsum = NULL;
     d->cnt = d->nj = NULL;
     d->g = NULL;
@@ -153,6 +152,10 @@ int sph_dfsph_reserve(struct sph_dfsph *d, int n)
     if (!b)
         return -1;
     d->a3 = b;
+    b = realloc(d->dir, (size_t)cap * sizeof *b);
+    if (!b)
+        return -1;
+    d->dir = b;
     int *c = realloc(d->cnt, (size_t)cap * sizeof *c);
     if (!c)
         return -1;
@@ -233,9 +236,11 @@ static int build_pairs(struct sph *s)
 
 /* The SPH divergence of a vector field f, as the rate of density change it
  * would cause: out_i = sum_j (f_i - f_j) . g_ij + f_i . B_i (static walls).
- * f = v: D rho_i / Dt; f = the pressure accelerations: their effect. */
+ * f_i's components are fx[w i], fy[w i], fz[w i] (w = 1: three arrays; 3:
+ * one array of triples).  f = v: D rho_i / Dt; f = the pressure
+ * accelerations: their effect. */
 static void pair_divergence(struct sph *s, const double *fx, const double *fy, const double *fz,
-                            double *out)
+                            size_t w, double *out)
 {
     const struct sph_dfsph *d = &s->dfsph;
     const int n = s->P.n;
@@ -244,11 +249,12 @@ static void pair_divergence(struct sph *s, const double *fx, const double *fy, c
     const int *nj = d->nj;
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < n; i++) {
-        double r = fx[i] * bs[3 * i] + fy[i] * bs[3 * i + 1] + fz[i] * bs[3 * i + 2];
+        const double xi = fx[w * i], yi = fy[w * i], zi = fz[w * i];
+        double r = xi * bs[3 * i] + yi * bs[3 * i + 1] + zi * bs[3 * i + 2];
         for (size_t q = d->off[i], e = q + (size_t)d->cnt[i]; q < e; q++) {
-            int j = nj[q];
-            r += (fx[i] - fx[j]) * gv[3 * q] + (fy[i] - fy[j]) * gv[3 * q + 1] +
-                 (fz[i] - fz[j]) * gv[3 * q + 2];
+            const size_t j = w * (size_t)nj[q];
+            r += (xi - fx[j]) * gv[3 * q] + (yi - fy[j]) * gv[3 * q + 1] +
+                 (zi - fz[j]) * gv[3 * q + 2];
         }
         out[i] = r;
     }
@@ -256,7 +262,7 @@ static void pair_divergence(struct sph *s, const double *fx, const double *fy, c
 
 static void density_rate(struct sph *s, double *rate)
 {
-    pair_divergence(s, s->P.vx, s->P.vy, s->P.vz, rate);
+    pair_divergence(s, s->P.vx, s->P.vy, s->P.vz, 1, rate);
 }
 
 /* The pressure accelerations of the stiffnesses pr (p / rho^2) into d->a3
@@ -285,22 +291,8 @@ static void pressure_accel(struct sph *s, const double *pr)
 /* pair_divergence of the accelerations in d->a3 */
 static void accel_divergence(struct sph *s, double *out)
 {
-    const struct sph_dfsph *d = &s->dfsph;
-    const int n = s->P.n;
-    const double *bs = d->bsum, *a = d->a3;
-    const float *gv = d->g;
-    const int *nj = d->nj;
-#pragma omp parallel for schedule(static)
-    for (int i = 0; i < n; i++) {
-        const double ax = a[3 * i], ay = a[3 * i + 1], az = a[3 * i + 2];
-        double r = ax * bs[3 * i] + ay * bs[3 * i + 1] + az * bs[3 * i + 2];
-        for (size_t q = d->off[i], e = q + (size_t)d->cnt[i]; q < e; q++) {
-            const double *aj = a + 3 * (size_t)nj[q];
-            r += (ax - aj[0]) * gv[3 * q] + (ay - aj[1]) * gv[3 * q + 1] +
-                 (az - aj[2]) * gv[3 * q + 2];
-        }
-        out[i] = r;
-    }
+    const double *a = s->dfsph.a3;
+    pair_divergence(s, a, a + 1, a + 2, 3, out);
 }
 
 /* v += dt a, a the pressure accelerations of d->a3 */
@@ -421,7 +413,7 @@ static int solve(struct sph *s, double dt, int divergence, double *final)
  * would remove it is close to A's null space.  Preconditioner: the
  * diagonal, alpha_i / dt^k.  The warm start is the whole last stiffness
  * (a two-sided residual corrects a drift either way).  Returns the
- * iterations, or -1 on OOM. */
+ * iterations. */
 static int solve_closed(struct sph *s, double dt, int divergence, double *final)
 {
     struct sph_dfsph *d = &s->dfsph;
@@ -430,18 +422,7 @@ static int solve_closed(struct sph *s, double dt, int divergence, double *final)
     const double eta = divergence ? s->prm.max_divergence_error : s->prm.max_density_error;
     const double scale = (divergence ? dt : 1.0) / (rho0 * (n ? n : 1));
     double *pr = divergence ? d->kappa_v : d->kappa, *r = d->src, *ap = d->ap;
-    if (d->cgcap < d->cap) {
-        double *a = realloc(d->dir, (size_t)d->cap * sizeof *a);
-        if (a)
-            d->dir = a;
-        double *b = realloc(d->z, (size_t)d->cap * sizeof *b);
-        if (b)
-            d->z = b;
-        if (!a || !b)
-            return -1;
-        d->cgcap = d->cap;
-    }
-    double *p = d->dir, *z = d->z;
+    double *p = d->dir, *z = d->res;
     const double *alpha = d->alpha;
     density_rate(s, r);
     double mean = 0;
@@ -608,12 +589,8 @@ int sph_dfsph_step(struct sph *s, double dt, char *err, size_t cap)
         return -2;
     }
     /* the divergence-free solve on the velocities the last step left */
-    d->divergence_iterations = s->prm.closed ? solve_closed(s, dt, 1, &d->divergence_error)
-                                             : solve(s, dt, 1, &d->divergence_error);
-    if (d->divergence_iterations < 0) {
-        snprintf(err, cap, "out of memory for the pressure solve");
-        return -2;
-    }
+    int (*solver)(struct sph *, double, int, double *) = s->prm.closed ? solve_closed : solve;
+    d->divergence_iterations = solver(s, dt, 1, &d->divergence_error);
     double t2 = util_now();
     /* non-pressure accelerations: the force pass with the pressure off */
     const int n = P->n;
@@ -634,12 +611,7 @@ int sph_dfsph_step(struct sph *s, double dt, char *err, size_t cap)
         return -2;
     }
     double t3 = util_now();
-    d->density_iterations = s->prm.closed ? solve_closed(s, dt, 0, &d->density_error)
-                                          : solve(s, dt, 0, &d->density_error);
-    if (d->density_iterations < 0) {
-        snprintf(err, cap, "out of memory for the pressure solve");
-        return -2;
-    }
+    d->density_iterations = solver(s, dt, 0, &d->density_error);
     pair_contact(s, dt);
     /* the pressure, for the outputs: p_i = pr_i rho_i^2; positions move
      * with v plus the XSPH correction of the force pass (as in mueller) */

@@ -102,8 +102,7 @@ struct sph_dfsph {
     double *ap;      /* scratch: the density rate of the pressure accelerations */
     double *res;     /* scratch: the compression left per particle */
     double *a3;      /* scratch: the pressure accelerations, x y z side by side */
-    double *dir, *z; /* closed: the conjugate gradients' direction and preconditioned residual */
-    int cgcap;
+    double *dir;     /* closed: the conjugate gradients' direction (sph_dfsph.c) */
     /* the step's pairs: particle i's fluid neighbours nj[off[i] .. off[i] +
      * cnt[i]) with g = m grad W_ij (3 floats per pair), bsum_i = sum_b psi_b
      * grad W_ib */
