@@ -553,6 +553,9 @@ static const struct key_def keys[] = {
     {"block", "taylor_green", T_NUM, BL(taylor_green), "0", 0, 1e4, 0, K_SPH, NULL, "m/s",
      "adds the Taylor-Green vortex u = -U cos(kx) sin(ky), v = U sin(kx) cos(ky) of this "
      "amplitude U, one period over the block"},
+    {"block", "strain_rate", T_NUM, BL(strain_rate), "0", -1e4, 1e4, 0, K_SPH, NULL, "1/s",
+     "adds the straining flow u = S (x, -y) in 2D, S (x, -y/2, -z/2) in 3D about the block's "
+     "centre: a drop's n = 2 mode (S/omega is its amplitude)"},
 
     {"collider", "shape", T_ENUM, CO(shape), NULL, 0, 0, 0, K_SPH, shape_names, "",
      "plane | sphere | box | cylinder | tank"},

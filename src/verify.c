@@ -37,12 +37,16 @@
  *                (3D), R the radius of the liquid's volume N m / rho0; and the ratio of
  *                the largest to the smallest distance of its surface
  *                particles (the band of sph_surface.c) from the centre.
- *   drop_oscillation  a rectangular block without gravity oscillates in its
- *                n = 2 mode: the period of its second moment I_xx - I_yy
- *                (from the mean spacing of its zero crossings) against
- *                Rayleigh's 2 pi / omega, omega^2 = n (n - 1) (n + 2) sigma /
- *                (rho0 R^3) for a ball and its 2D counterpart n (n^2 - 1)
- *                sigma / (rho0 R^3) for a disc (a liquid cylinder).
+ *   drop_oscillation  a drop without gravity ([block] with strain_rate S)
+ *                settles at rest for DROP_SETTLE capillary times, then
+ *                starts its n = 2 mode with the straining flow S (x, -y)
+ *                (S (x, -y/2, -z/2) in 3D) about its centre: the period of
+ *                its second moment I_xx - I_yy (I_xx - (I_yy + I_zz) / 2;
+ *                verify_swings) against Rayleigh's 2 pi / omega, omega^2 =
+ *                n (n - 1) (n + 2) sigma / (rho0 R^3) for a ball and its 2D
+ *                counterpart n (n^2 - 1) sigma / (rho0 R^3) for a disc (a
+ *                liquid cylinder); its decay rate as an effective viscosity
+ *                against Lamb's damping of the mode.
  *   standing_wave  the first sloshing mode of a tank: the case gives the
  *                first block (length L, depth H, in a box container) the free
  *                surface y = H + A cos(pi x / L), A = H / 12, by removing the
@@ -439,42 +443,139 @@ static int case_drop(const struct scene *sc, struct sph *s, struct verify_row *r
     return 3;
 }
 
+/* capillary times an oscillating drop settles at rest before its mode starts */
+#define DROP_SETTLE 4
+
+struct verify_swings verify_swings(const double *t, const double *d, int n)
+{
+    struct verify_swings w = {0, 0, NAN, NAN};
+    double amax = 0;
+    for (int k = 0; k < n; k++)
+        amax = fmax(amax, fabs(d[k]));
+    const double th = VERIFY_SWING_HYSTERESIS * amax;
+    double t_first = NAN, t_last = NAN, tz = NAN, ext = 0, t_ext = 0;
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    int side = 0; /* +1 / -1: the side the signal has last gone past th on */
+    for (int k = 0; k < n; k++) {
+        if (k && (d[k] > 0) != (d[k - 1] > 0)) /* the latest zero, interpolated */
+            tz = t[k] - (t[k] - t[k - 1]) * d[k] / (d[k] - d[k - 1]);
+        int now = d[k] > th ? 1 : d[k] < -th ? -1 : 0;
+        if (now && now != side) {
+            if (side) { /* a swing ended at tz: its extreme joins the fit */
+                if (w.crossings) {
+                    double y = log(fabs(ext));
+                    sx += t_ext, sy += y, sxx += t_ext * t_ext, sxy += t_ext * y;
+                    w.extremes++;
+                } else {
+                    t_first = tz;
+                }
+                t_last = tz;
+                w.crossings++;
+            }
+            side = now, ext = 0;
+        }
+        if (side && fabs(d[k]) > fabs(ext))
+            ext = d[k], t_ext = t[k];
+    }
+    if (w.crossings >= 3)
+        w.period = 2 * (t_last - t_first) / (w.crossings - 1);
+    if (w.extremes >= 2)
+        w.gamma = -(w.extremes * sxy - sx * sy) / (w.extremes * sxx - sx * sx);
+    return w;
+}
+
+/* the velocities of every particle to 0 */
+static void stop_all(struct sph *s)
+{
+    struct sph_particles *P = &s->P;
+    memset(P->vx, 0, (size_t)P->n * sizeof *P->vx);
+    memset(P->vy, 0, (size_t)P->n * sizeof *P->vy);
+    memset(P->vz, 0, (size_t)P->n * sizeof *P->vz);
+}
+
 static int case_drop_oscillation(const struct scene *sc, struct sph *s, struct verify_row *rows,
                                  char *err, size_t cap)
 {
     if (drop_checks(sc, s, "drop_oscillation", err, cap))
         return -2;
-    const struct sph_particles *P = &s->P;
-    double T = sc->scene.duration, c[3], R = 0, last = NAN, t_first = NAN, t_last = NAN;
-    int crossings = 0;
-    drop_centre(s, c, &R);
-    const int samples = 50 * (int)ceil(T / sqrt(s->prm.rho0 * R * R * R / s->prm.sigma));
-    for (int k = 0; k <= samples; k++) {
-        double t = T * k / samples;
-        if (k && run_to(s, t, err, cap))
-            return -1;
-        drop_centre(s, c, &R);
-        double ixx = 0, iyy = 0;
-        for (int i = 0; i < P->n; i++)
-            ixx += (P->x[i] - c[0]) * (P->x[i] - c[0]), iyy += (P->y[i] - c[1]) * (P->y[i] - c[1]);
-        double d = (ixx - iyy) / P->n;
-        if (k && (d > 0) != (last > 0)) { /* a zero crossing, interpolated */
-            double tc = t - (T / samples) * d / (d - last);
-            if (!crossings)
-                t_first = tc;
-            t_last = tc;
-            crossings++;
-        }
-        last = d;
+    const double S = sc->blocks[0].strain_rate;
+    if (!(S != 0) || sc->nblocks != 1) {
+        snprintf(err, cap, "%s: [verify] case = drop_oscillation needs one [block] with "
+                           "strain_rate != 0 (the n = 2 mode it starts)",
+                 sc->path);
+        return -2;
     }
-    double n = 2, w2 = s->prm.dim == 3 ? n * (n - 1) * (n + 2) : n * (n * n - 1);
+    struct sph_particles *P = &s->P;
+    const int dim = s->prm.dim;
+    double T = sc->scene.duration, c[3], R = 0;
+    drop_centre(s, c, &R);
+    const double tc = sqrt(s->prm.rho0 * R * R * R / s->prm.sigma); /* the capillary time */
+    /* The lattice's staircase surface holds about a hundred times the mode's
+     * energy (its excess perimeter times sigma): let it relax at rest first,
+     * stopping every particle 50 times a capillary time, then start the mode
+     * with the block's straining flow about the drop's centre. */
+    const int settle = 50 * DROP_SETTLE;
+    stop_all(s);
+    for (int k = 1; k <= settle; k++) {
+        if (run_to(s, DROP_SETTLE * tc * k / settle, err, cap))
+            return -1;
+        stop_all(s);
+    }
+    const double t0 = DROP_SETTLE * tc, f = dim == 3 ? 0.5 : 1;
+    drop_centre(s, c, &R);
+    for (int i = 0; i < P->n; i++) {
+        P->vx[i] = S * (P->x[i] - c[0]);
+        P->vy[i] = -f * S * (P->y[i] - c[1]);
+        if (dim == 3)
+            P->vz[i] = -f * S * (P->z[i] - c[2]);
+    }
+    const int samples = 50 * (int)ceil(T / tc), n0 = P->n;
+    double *t = fluid_alloc(2 * (size_t)(samples + 1), sizeof *t, "the drop's moment series");
+    if (!t) {
+        snprintf(err, cap, "out of memory");
+        return -1;
+    }
+    double *d = t + samples + 1;
+    for (int k = 0; k <= samples; k++) {
+        t[k] = T * k / samples;
+        if (k && run_to(s, t0 + t[k], err, cap)) {
+            free(t);
+            return -1;
+        }
+        if (P->n < n0 - n0 / 10) { /* a drop that sheds a tenth is not oscillating */
+            snprintf(err, cap, "the drop shed %d of its %d particles by t = %.3g s (they left "
+                               "the domain): no oscillation to measure",
+                     n0 - P->n, n0, t[k]);
+            free(t);
+            return -1;
+        }
+        drop_centre(s, c, &R);
+        /* the n = 2 moment about x: I_xx - I_yy in 2D, I_xx - (I_yy + I_zz) / 2 in 3D */
+        double ixx = 0, iyz = 0;
+        for (int i = 0; i < P->n; i++) {
+            double dy = P->y[i] - c[1], dz = dim == 3 ? P->z[i] - c[2] : 0;
+            ixx += (P->x[i] - c[0]) * (P->x[i] - c[0]);
+            iyz += dim == 3 ? 0.5 * (dy * dy + dz * dz) : dy * dy;
+        }
+        d[k] = (ixx - iyz) / P->n;
+    }
+    struct verify_swings w = verify_swings(t, d, samples + 1);
+    free(t);
+    double n = 2, w2 = dim == 3 ? n * (n - 1) * (n + 2) : n * (n * n - 1);
     double period = 2 * M_PI / sqrt(w2 * s->prm.sigma / (s->prm.rho0 * R * R * R));
-    double measured = crossings >= 3 ? 2 * (t_last - t_first) / (crossings - 1) : NAN;
     char q[128];
     snprintf(q, sizeof q, "n = 2 period (s) vs Rayleigh's, R = %.4g m, %d zero crossings", R,
-             crossings);
-    row(&rows[0], sc->scene.name, q, measured, period, 0.10, 0);
-    return 1;
+             w.crossings);
+    row(&rows[0], sc->scene.name, q, w.period, period, 0.10, 0);
+    /* The viscous damping of the mode's amplitude, for a weak viscosity
+     * (Lamb, Hydrodynamics, 1932, sec. 355): gamma = (n - 1)(2 n + 1) nu / R^2
+     * for a ball, 2 n (n - 1) nu / R^2 for a liquid cylinder; so the fitted
+     * decay is an effective viscosity, the numerics' beside the set one. */
+    double nu = s->prm.mu / s->prm.rho0, per = dim == 3 ? (n - 1) * (2 * n + 1) : 2 * n * (n - 1);
+    snprintf(q, sizeof q, "effective viscosity gamma R^2 / %g (m^2/s) vs set nu, %d swings", per,
+             w.extremes);
+    row(&rows[1], sc->scene.name, q, w.gamma * R * R / per, nu, 0.10, 0);
+    return 2;
 }
 
 /* standing_wave (see the top): the surface the case cuts */
@@ -514,43 +615,34 @@ static int case_standing_wave(const struct scene *sc, struct sph *s, struct veri
     const double k = M_PI / L, omega = sqrt(g * k * tanh(k * H)), period = 2 * M_PI / omega;
     const double T = sc->scene.duration, xm = lo[0] + 0.5 * L;
     const int samples = (int)ceil(100 * T / period); /* 100 a period */
-    double last = NAN, t_first = NAN, t_last = NAN, ext = 0, t_ext = 0;
-    double sx = 0, sy = 0, sxx = 0, sxy = 0;
-    int crossings = 0, nfit = 0;
+    double *t = fluid_alloc(2 * (size_t)(samples + 1), sizeof *t, "the wave's series");
+    if (!t) {
+        snprintf(err, cap, "out of memory");
+        return -1;
+    }
+    double *d = t + samples + 1;
     for (int j = 0; j <= samples; j++) {
-        double t = T * j / samples;
-        if (j && run_to(s, t, err, cap))
+        t[j] = T * j / samples;
+        if (j && run_to(s, t[j], err, cap)) {
+            free(t);
             return -1;
+        }
         double xc = 0;
         for (int i = 0; i < P->n; i++)
             xc += P->x[i];
-        double d = P->n ? xc / P->n - xm : 0;
-        if (fabs(d) > fabs(ext))
-            ext = d, t_ext = t;
-        if (j && (d > 0) != (last > 0)) {
-            double tc = t - (T / samples) * d / (d - last);
-            if (crossings) { /* the extreme of the swing that just ended */
-                sx += t_ext, sy += log(fabs(ext)), sxx += t_ext * t_ext, sxy += t_ext * log(fabs(ext));
-                nfit++;
-            } else {
-                t_first = tc;
-            }
-            t_last = tc;
-            crossings++;
-            ext = 0;
-        }
-        last = d;
+        d[j] = P->n ? xc / P->n - xm : 0;
     }
-    double measured = crossings >= 3 ? 2 * (t_last - t_first) / (crossings - 1) : NAN;
+    struct verify_swings w = verify_swings(t, d, samples + 1);
+    free(t);
     char q[128];
     snprintf(q, sizeof q, "mode 1 period (s) vs 2 pi / sqrt(g k tanh(k H)), L = %.3g m, H = %.3g m, "
                           "%d zero crossings",
-             L, H, crossings);
-    row(&rows[0], sc->scene.name, q, measured, period, 0.03, 0);
-    double gamma = nfit >= 2 ? -(nfit * sxy - sx * sy) / (nfit * sxx - sx * sx) : NAN;
+             L, H, w.crossings);
+    row(&rows[0], sc->scene.name, q, w.period, period, 0.03, 0);
     double nu = s->prm.mu / s->prm.rho0;
-    snprintf(q, sizeof q, "effective viscosity gamma / (2 k^2) (m^2/s) vs set nu, %d swings", nfit);
-    row(&rows[1], sc->scene.name, q, gamma / (2 * k * k), nu, 0.10, 0);
+    snprintf(q, sizeof q, "effective viscosity gamma / (2 k^2) (m^2/s) vs set nu, %d swings",
+             w.extremes);
+    row(&rows[1], sc->scene.name, q, w.gamma / (2 * k * k), nu, 0.10, 0);
     return 2;
 }
 

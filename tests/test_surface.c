@@ -70,7 +70,9 @@ static void test_square_becomes_round(void **state)
 }
 
 /* [block] shape = ball: the lattice points inside the disc (ball), about
- * pi R^2 / s^2 (4/3 pi R^3 / s^3) of them, and none outside. */
+ * pi R^2 / s^2 (4/3 pi R^3 / s^3) of them, and none outside; its
+ * strain_rate = S is the n = 2 mode's straining flow about the centre,
+ * S (x, -y) in 2D and S (x, -y/2, -z/2) in 3D (divergence-free). */
 static void test_ball_block(void **state)
 {
     (void)state;
@@ -80,7 +82,7 @@ static void test_ball_block(void **state)
                  "[scene]\nname = ball\nkind = sph\ndim = %d\nduration = 1\ngravity = %s\n"
                  "[fluid]\nparticle_spacing = 0.01\n"
                  "[domain]\nmin = %s\nmax = %s\n"
-                 "[block]\nshape = ball\ncenter = %s\nradius = 0.1\n",
+                 "[block]\nshape = ball\ncenter = %s\nradius = 0.1\nstrain_rate = 2\n",
                  dim, dim == 3 ? "0 0 0" : "0 0", dim == 3 ? "-1 -1 -1" : "-1 -1",
                  dim == 3 ? "1 1 1" : "1 1", dim == 3 ? "0.2 0.3 0.1" : "0.2 0.3");
         struct scene sc;
@@ -91,6 +93,10 @@ static void test_ball_block(void **state)
         for (int i = 0; i < s->P.n; i++) {
             double dx = s->P.x[i] - 0.2, dy = s->P.y[i] - 0.3, dz = dim == 3 ? s->P.z[i] - 0.1 : 0;
             assert_true(dx * dx + dy * dy + dz * dz < 0.01);
+            double f = dim == 3 ? 0.5 : 1.0;
+            assert_double_equal(s->P.vx[i], 2 * dx, 1e-12);
+            assert_double_equal(s->P.vy[i], -2 * f * dy, 1e-12);
+            assert_double_equal(s->P.vz[i], -2 * f * dz, 1e-12);
         }
         sph_destroy(s);
     }

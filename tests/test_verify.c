@@ -108,6 +108,35 @@ static void test_standing_wave(void **state)
     assert_true(r[1].measured > 1e-3 && r[1].measured < 0.05);
 }
 
+/* The swing analyser on a known signal: A e^(-gamma t) sin(omega t) sampled
+ * 100 times a period, preceded by noise around 0 of 1% of A (as a drop
+ * that starts round): the period to 0.1% (the crossings are interpolated
+ * linearly: an error of order (omega dt)^2 / 24, 2e-4 here) and gamma to 1%
+ * (the extremes are samples, not the curve's maxima: a time error of half a
+ * sample); the noise's own sign changes are not crossings.  Without the
+ * hysteresis the 20 noise samples give 19 crossings more. */
+static void test_swings(void **state)
+{
+    (void)state;
+    enum { N = 1011 };
+    const double omega = 2 * M_PI / 0.3, gamma = 0.5, dt = 0.003, t0 = 20 * dt;
+    double t[N], d[N];
+    for (int k = 0; k < N; k++) {
+        t[k] = k * dt;
+        d[k] = t[k] < t0 ? 0.01 * (k % 2 ? 1 : -1)
+                         : exp(-gamma * (t[k] - t0)) * sin(omega * (t[k] - t0));
+    }
+    struct verify_swings w = verify_swings(t, d, N);
+    print_message("    %d crossings, period %.6f (0.3), %d extremes, gamma %.4f (0.5)\n",
+                  w.crossings, w.period, w.extremes, w.gamma);
+    assert_int_equal(w.crossings, 19); /* at 0.15 s, 0.30 s, ... 2.85 s after t0 */
+    assert_double_equal(w.period, 0.3, 0.3e-3);
+    assert_double_equal(w.gamma, gamma, 0.01 * gamma);
+    /* too short: no period */
+    struct verify_swings few = verify_swings(t, d, 60);
+    assert_true(isnan(few.period));
+}
+
 /* The contact angle at 1 mm and 0.3 s (test_surface's size): the
  * non-wetting plate lets the square leave (180 degrees, Young's answer for
  * adhesion 0, a passing row); the wetting one holds a cap flatter than 60
@@ -174,6 +203,7 @@ int main(void)
         cmocka_unit_test(test_hydrostatic_3d_corners),
         cmocka_unit_test(test_implicit_corners_detected),
         cmocka_unit_test(test_standing_wave),
+        cmocka_unit_test(test_swings),
         cmocka_unit_test(test_contact_angle),
         cmocka_unit_test(test_taylor_green_closed),
         cmocka_unit_test(test_not_a_case),

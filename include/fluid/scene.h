@@ -96,6 +96,7 @@ struct scene_block {
     double viscosity;      /* Pa s; NAN = fluid.viscosity */
     double velocity[3];    /* m/s initial velocity */
     double taylor_green;   /* m/s, amplitude of an added Taylor-Green vortex */
+    double strain_rate;    /* 1/s, an added straining flow about the centre */
     int line;
 };
 

@@ -28,6 +28,22 @@ struct verify_row {
 int verify_scene(const char *path, const char *const *sets, int nsets, struct verify_row *rows,
                  int cap, char *err, size_t errcap);
 
+/* An oscillation d(t_k), k = 0..n-1: its period from the mean spacing of its
+ * zero crossings, 2 (t_last - t_first) / (crossings - 1), and its decay rate
+ * gamma from a least-squares line through the log of the swings' extremes
+ * (the first, unfinished swing left out).  A crossing counts only once the
+ * signal has gone past VERIFY_SWING_HYSTERESIS of its largest |d| on the
+ * other side, so noise around zero (a drop that starts round, a noisy
+ * solver) is not taken for swings. */
+#define VERIFY_SWING_HYSTERESIS 0.05
+
+struct verify_swings {
+    int crossings, extremes;
+    double period, gamma; /* s, 1/s; NAN with fewer than 3 crossings, 2 extremes */
+};
+
+struct verify_swings verify_swings(const double *t, const double *d, int n);
+
 /* The table, Markdown-compatible. */
 void verify_print(FILE *fp, const struct verify_row *rows, int n);
 
