@@ -201,4 +201,4 @@ uninstall:
 clean:
 	rm -rf build build-san build-fuzz out $(DEPS_STAMP)
 
--include $(LIB_OBJ:.o=.d) $(MAIN_OBJ:.o=.d) $(TESTS:=.d)
+-include $(LIB_OBJ:.o=.d) $(MAIN_OBJ:.o=.d) $(TESTS:=.d) $(BUILD)/tests/fuzz_scene.d
