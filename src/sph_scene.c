@@ -38,14 +38,14 @@
 
 enum {
     C_T, C_DT, C_STEPS, C_KE, C_DERR_MAX, C_DERR_MEAN, C_VMAX, C_FRONT, C_LEVEL, C_OUTFLOW,
-    C_PARTICLES, C_REMOVED, C_TANK_VOLUME, C_Q, C_H_TOR, C_Q_TOR, C_JET_X, C_DENS_IT, C_DIV_IT,
+    C_PARTICLES, C_REMOVED, C_TANK_VOLUME, C_Q, C_H_TOR, C_Q_TOR, C_JET_X, C_JET_SPEED, C_JET_ANGLE, C_DENS_IT, C_DIV_IT,
     C_DENS_ERR, C_DIV_ERR, C_VISC_IT, C_NCOLS
 };
 
 static const char *const sph_columns[C_NCOLS] = {
     "t", "dt", "steps", "kinetic_energy", "density_error_max", "density_error_mean", "v_max",
     "front_x", "level", "outflow_volume", "particles", "removed", "tank_volume", "q",
-    "h_torricelli", "q_torricelli", "jet_x", "density_iterations", "divergence_iterations",
+    "h_torricelli", "q_torricelli", "jet_x", "jet_speed", "jet_angle", "density_iterations", "divergence_iterations",
     "density_solve_error", "divergence_solve_error", "viscosity_iterations"};
 
 /* ---- scene -> solver ------------------------------------------------------- */
@@ -401,7 +401,7 @@ static int sph_scene_sample(void *self, double *row, char *err, size_t cap)
     row[C_PARTICLES] = st.particles;
     row[C_REMOVED] = (double)(ss->s->removed_domain + ss->s->removed_sink);
     sph_tank_sample(&ss->tank, ss->s, &row[C_TANK_VOLUME], &row[C_H_TOR], &row[C_Q_TOR],
-                    &row[C_JET_X]);
+                    &row[C_JET_X], &row[C_JET_SPEED], &row[C_JET_ANGLE]);
     if (!sc->probe.present && ss->tank.present)
         row[C_LEVEL] = ss->tank.level; /* the tank's cavity is the probe */
     row[C_Q] = NAN; /* filled by finalize (centred difference) */

@@ -16,7 +16,7 @@
 void sph_tank_init(struct sph_tank *t, const struct scene *sc, const struct sph *s)
 {
     memset(t, 0, sizeof *t);
-    t->cd_measured = t->jet_speed_ratio = NAN;
+    t->cd_measured = t->jet_speed_ratio = t->jet_range_ratio = t->jet_angle = NAN;
     for (int i = 0; i < s->ncol; i++)
         if (s->col[i].shape == SHAPE_TANK) {
             t->present = 1;
@@ -40,6 +40,11 @@ void sph_tank_init(struct sph_tank *t, const struct scene *sc, const struct sph 
     }
     t->wall_out = t->side > 0 ? c->hi[t->axis] + c->wall : c->lo[t->axis] - c->wall;
     t->orifice_y = c->orifice_y;
+    t->orifice_r = c->orifice_r;
+    {
+        int b = t->axis == 0 ? 2 : 0; /* the other horizontal axis: the hole's middle */
+        t->orifice_mid = 0.5 * (c->lo[b] + c->hi[b]);
+    }
     t->open_at = sc->tank.open_at;
     t->flow_window = sc->tank.flow_window;
     t->g = sqrt(s->prm.g[0] * s->prm.g[0] + s->prm.g[1] * s->prm.g[1] + s->prm.g[2] * s->prm.g[2]);
@@ -114,9 +119,10 @@ double sph_tank_recent_flow(const struct sph_tank *t)
 }
 
 void sph_tank_sample(const struct sph_tank *t, const struct sph *s, double *tank_volume,
-                     double *h_tor, double *q_tor, double *jet_x)
+                     double *h_tor, double *q_tor, double *jet_x, double *jet_speed,
+                     double *jet_angle)
 {
-    *tank_volume = *h_tor = *q_tor = *jet_x = NAN;
+    *tank_volume = *h_tor = *q_tor = *jet_x = *jet_speed = *jet_angle = NAN;
     if (!t->present)
         return;
     *tank_volume = t->volume;
@@ -138,6 +144,27 @@ void sph_tank_sample(const struct sph_tank *t, const struct sph *s, double *tank
         }
     if (n > 0)
         *jet_x = sum / n;
+    /* The jet where it leaves: the particles within one orifice diameter
+     * outside the wall and within the hole's radius of its axis (the vena
+     * contracta lies about half a diameter out): their mean speed and the
+     * mean angle of their velocity below the horizontal. */
+    const double d = 2 * t->orifice_r;
+    const double *lat = t->axis == 0 ? P->z : P->x;
+    const double *along = t->axis == 0 ? P->vx : P->vz;
+    double vs = 0, as = 0;
+    long m = 0;
+    for (int i = 0; i < P->n; i++) {
+        double out = (coord[i] - t->wall_out) * t->side, dy = P->y[i] - t->orifice_y;
+        double db = t->dim == 3 ? lat[i] - t->orifice_mid : 0;
+        if (!(out > 0 && out <= d) || dy * dy + db * db > t->orifice_r * t->orifice_r)
+            continue;
+        double vx = P->vx[i], vy = P->vy[i], vz = P->vz[i];
+        vs += sqrt(vx * vx + vy * vy + vz * vz);
+        as += atan2(-vy, along[i] * t->side) * 180 / M_PI;
+        m++;
+    }
+    if (m > 0)
+        *jet_speed = vs / m, *jet_angle = as / m;
 }
 
 double sph_tank_discharge_coefficient(const double *t, const double *q, const double *h, int n,
@@ -189,9 +216,12 @@ void sph_tank_finalize(struct sph_tank *t, struct record_series *ts, int ct, int
         }
     t->cd_measured =
         sph_tank_discharge_coefficient(tt, q, h, n, t->s, t->g, t->t0, t->t1, &t->cd_rows);
-    /* Jet speed: the horizontal distance the jet covers falling from the
-     * orifice to jet_y, over the fall time; against sqrt(2 g h) of the head
-     * when those drops left (a fall time earlier). */
+    /* The jet's range: the horizontal distance the jet covers falling from
+     * the orifice to jet_y, over the fall time of a horizontal launch (the
+     * laboratory's Cv = x / (2 sqrt(y h))); against sqrt(2 g h) of the head
+     * when those drops left (a fall time earlier).  A jet that leaves
+     * downwards lands short: this ratio is below the speed ratio by the
+     * launch angle's share. */
     int cjet = record_series_column(ts, "jet_x");
     double fall = sqrt(2 * fmax(t->orifice_y - t->jet_y, 0.0) / t->g);
     double sum = 0;
@@ -210,7 +240,23 @@ void sph_tank_finalize(struct sph_tank *t, struct record_series *ts, int ct, int
         k++;
     }
     t->jet_rows = k;
-    t->jet_speed_ratio = k ? sum / k : NAN;
+    t->jet_range_ratio = k ? sum / k : NAN;
+    /* The velocity coefficient: the jet's speed where it leaves against
+     * sqrt(2 g h) of the head at that moment, and its angle, over the same
+     * steady window. */
+    int cspeed = record_series_column(ts, "jet_speed"), cangle = record_series_column(ts, "jet_angle");
+    double ssum = 0, asum = 0;
+    int ks = 0;
+    for (int i = 0; i < n && cspeed >= 0 && cangle >= 0; i++) {
+        double v = record_series_get(ts, i, cspeed), a = record_series_get(ts, i, cangle);
+        if (tt[i] < t->t0 || tt[i] > t->t1 || !isfinite(v) || !isfinite(a) || !(h[i] > 0))
+            continue;
+        ssum += v / sqrt(2 * t->g * h[i]);
+        asum += a;
+        ks++;
+    }
+    t->jet_speed_ratio = ks ? ssum / ks : NAN;
+    t->jet_angle = ks ? asum / ks : NAN;
 out:
     free(tt);
     free(q);
@@ -223,6 +269,8 @@ void sph_tank_summary(const struct sph_tank *t, cJSON *root)
         return;
     record_json_add(root, "discharge_coefficient_measured", t->cd_measured);
     record_json_add(root, "jet_speed_ratio", t->jet_speed_ratio);
+    record_json_add(root, "jet_range_ratio", t->jet_range_ratio);
+    record_json_add(root, "jet_angle", t->jet_angle);
     cJSON *w = cJSON_AddObjectToObject(root, "comparison_window");
     record_json_add(w, "t_start", t->t0);
     record_json_add(w, "t_end", t->t1);

@@ -305,6 +305,7 @@ static const char *const sph_heads[] = {"t_front_far", "density_error_mean", "de
                                         "mean_neighbours",
                                         "steps", "particle_steps_per_second", "removed",
                                         "discharge_coefficient_measured", "jet_speed_ratio",
+                                        "jet_range_ratio",
                                         NULL};
 
 static double headline(const struct variant *v, const char *name)

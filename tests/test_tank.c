@@ -58,12 +58,13 @@ static void test_finalize_recovers_cd(void **state)
     tk.wall_out = 0.33;
     tk.m = m;
     tk.m.cd = 1;
-    const char *names[] = {"t", "tank_volume", "q", "level", "jet_x"};
-    struct record_series *ts = record_series_create(5, names);
+    const char *names[] = {"t", "tank_volume", "q", "level", "jet_x", "jet_speed", "jet_angle"};
+    struct record_series *ts = record_series_create(7, names);
     for (int i = 0; i < 91; i++) {
         double t = i / 30.0;
         double h = t < tk.open_at ? m.H : tower_level_exact(&m, t - tk.open_at);
-        double row[5] = {t, m.S * h, NAN, tk.orifice_y + h, NAN};
+        /* a jet at 0.97 of Torricelli, leaving 5 degrees down */
+        double row[7] = {t, m.S * h, NAN, tk.orifice_y + h, NAN, 0.97 * sqrt(2 * m.g * h), 5};
         record_series_add(ts, row);
     }
     sph_tank_finalize(&tk, ts, 0, 1, 2, 3, 30.0);
@@ -72,11 +73,66 @@ static void test_finalize_recovers_cd(void **state)
     assert_double_equal(tk.cd_measured, 0.6, 1e-9);
     assert_true(tk.cd_rows > 20);
     assert_double_equal(tk.t0, 0.6, 1e-12); /* 3 windows after the opening */
+    assert_double_equal(tk.jet_speed_ratio, 0.97, 1e-12);
+    assert_double_equal(tk.jet_angle, 5, 1e-12);
+    assert_true(isnan(tk.jet_range_ratio)); /* no jet_x: no range */
     /* the q column was filled, and before the opening it is empty */
     assert_true(isnan(record_series_get(ts, 2, 2)));
     assert_double_equal(record_series_get(ts, 40, 2),
                         tower_flow(&m, tower_level_exact(&m, 40 / 30.0 - 0.3)), 1e-9);
     record_series_destroy(ts);
+}
+
+/* The jet's speed and angle where it leaves (sph_tank_sample): the mean over
+ * the particles within one diameter outside the wall and within the hole's
+ * radius of its axis, and none of the others.  A 2D slot of r = 0.02 m at
+ * y = 0.5 in a wall whose outer face is x = 0.3: a block of particles moving
+ * at (2, -1) m/s over the window and one particle each just outside it
+ * (too far out, too high, inside the wall) moving at 50 m/s. */
+static void test_jet_sample(void **state)
+{
+    (void)state;
+    struct sph_params p = {0};
+    p.dim = 2;
+    p.spacing = 0.005;
+    p.h = 0.01;
+    p.rho0 = 1000;
+    p.k = 100;
+    p.c = 10;
+    p.cfl = 0.4;
+    p.dt_fixed = NAN;
+    p.max_speed = NAN;
+    p.radius = 0.0025;
+    p.mass = sph_lattice_mass(2, p.spacing, p.h, p.rho0, NULL);
+    double lo[3] = {0, 0, 0}, hi[3] = {1, 1, 0}, v[3] = {2, -1, 0}, fast[3] = {50, 0, 0};
+    char err[256];
+    struct sph *s = sph_create(&p, lo, hi, err, sizeof err);
+    assert_non_null(s);
+    double blo[3] = {0.3025, 0.4825, 0}, bhi[3] = {0.338, 0.518, 0};
+    assert_true(sph_add_block(s, blo, bhi, v) > 10);
+    const double out[3][2] = {{0.345, 0.5}, {0.32, 0.525}, {0.295, 0.5}};
+    for (int k = 0; k < 3; k++) {
+        double a[3] = {out[k][0], out[k][1], 0}, b[3] = {out[k][0] + 1e-4, out[k][1] + 1e-4, 0};
+        assert_int_equal(sph_add_block(s, a, b, fast), 1);
+    }
+    struct sph_tank tk;
+    memset(&tk, 0, sizeof tk);
+    tk.present = 1;
+    tk.dim = 2;
+    tk.axis = 0;
+    tk.side = 1;
+    tk.wall_out = 0.3;
+    tk.orifice_y = 0.5;
+    tk.orifice_r = 0.02;
+    tk.jet_y = 0.2;
+    double vol, htor, qtor, jx, speed, angle;
+    sph_tank_sample(&tk, s, &vol, &htor, &qtor, &jx, &speed, &angle);
+    print_message("    jet speed %.6f m/s (sqrt 5 = 2.236068), angle %.4f deg (26.5651)\n", speed,
+                  angle);
+    assert_double_equal(speed, sqrt(5.0), 1e-12);
+    assert_double_equal(angle, atan(0.5) * 180 / M_PI, 1e-12);
+    assert_true(isnan(jx)); /* nothing near jet_y */
+    sph_destroy(s);
 }
 
 /* The text between the first `open` and the next `close` after it. */
@@ -318,6 +374,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_cd_of_synthetic_flow),
         cmocka_unit_test(test_finalize_recovers_cd),
+        cmocka_unit_test(test_jet_sample),
         cmocka_unit_test(test_vtk_files),
         cmocka_unit_test(test_vtk_binary),
     };

@@ -22,7 +22,7 @@ struct sph_tank {
     double lo[3], hi[3]; /* cavity */
     double probe_lo[3], probe_hi[3];
     double wall_out;     /* coordinate of the outer face of the orifice wall */
-    double orifice_y, jet_y, flow_window, open_at, g;
+    double orifice_y, orifice_r, orifice_mid, jet_y, flow_window, open_at, g;
     double S, s;         /* m^2 and m^2 (2D: m and m) */
     struct tower_model m; /* set at the opening */
     int opened;
@@ -32,7 +32,10 @@ struct sph_tank {
     int nhist;
     double level, volume; /* last sample */
     /* results */
-    double cd_measured, jet_speed_ratio, t0, t1;
+    double cd_measured, t0, t1;
+    double jet_speed_ratio; /* the jet's speed where it leaves / sqrt(2 g h): Cv */
+    double jet_range_ratio; /* from its range at jet_y, launched horizontally */
+    double jet_angle;       /* degrees below the horizontal where it leaves */
     int cd_rows, jet_rows;
 };
 
@@ -42,7 +45,8 @@ void sph_tank_track(struct sph_tank *t, const struct sph *s);
 /* Time-series values at the time of the last sph_tank_track (which measured
  * the level and the tank volume). */
 void sph_tank_sample(const struct sph_tank *t, const struct sph *s, double *tank_volume,
-                     double *h_tor, double *q_tor, double *jet_x);
+                     double *h_tor, double *q_tor, double *jet_x, double *jet_speed,
+                     double *jet_angle);
 /* Level and flow of the Torricelli tank at time t (absolute level). */
 double sph_tank_torricelli_level(const struct sph_tank *t, double time);
 /* Flow over the last flow_window (causal), for the HUD. */
