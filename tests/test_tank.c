@@ -11,6 +11,7 @@
 #include "fluid/tower.h"
 #include "fluid/vtk.h"
 
+#include <cjson/cJSON.h>
 #include <zlib.h>
 
 static void test_cd_of_synthetic_flow(void **state)
@@ -133,6 +134,55 @@ static void test_jet_sample(void **state)
     assert_double_equal(angle, atan(0.5) * 180 / M_PI, 1e-12);
     assert_true(isnan(jx)); /* nothing near jet_y */
     sph_destroy(s);
+}
+
+/* The shipped 2D SPH tower with DFSPH and water's viscosity at 1 cm (4
+ * particles across the slot), opened at 0.2 s and drained for 0.9 s, end to
+ * end through `fluid run`: the discharge coefficient within 15% of a sharp
+ * orifice's 0.61 (issue 10's tolerance; measured 0.533) and the jet's speed
+ * where it leaves at least 0.9 of Torricelli's (measured 0.934; 0.98 at 12
+ * across, the orifice_sph study).  The slot is 3-5 cm above the floor, so the
+ * flow reaches it from above and the jet leaves downwards (measured 6.1
+ * degrees): its range implies less than its speed (0.840), the shortfall
+ * that until this stop was read as a slow jet. */
+static void test_sph_tower_drains(void **state)
+{
+    (void)state;
+    char dir[128], out[256], err[4096];
+    temp_dir(dir, sizeof dir);
+    snprintf(out, sizeof out, "%s/tower", dir);
+    int rc = run_fluid(err, sizeof err, "run", "scenes/sph_water_tower_2d.scene", "-o", out,
+                       "--no-video", "--quiet", "--set", "fluid.solver=dfsph", "--set",
+                       "fluid.kernel_radius=auto", "--set", "fluid.viscosity=0.001", "--set",
+                       "fluid.artificial_viscosity=0", "--set", "scene.duration=1.1", "--set",
+                       "tank.open_at=0.2", NULL);
+    if (rc)
+        print_error("%s\n", err);
+    assert_int_equal(rc, 0);
+    char path[300];
+    snprintf(path, sizeof path, "%s/summary.json", out);
+    char *text = read_all(path);
+    assert_non_null(text);
+    cJSON *j = cJSON_Parse(text);
+    assert_non_null(j);
+    const char *names[] = {"discharge_coefficient_measured", "jet_speed_ratio", "jet_range_ratio",
+                           "jet_angle"};
+    double v[4];
+    for (int i = 0; i < 4; i++) {
+        const cJSON *it = cJSON_GetObjectItemCaseSensitive(j, names[i]);
+        assert_true(cJSON_IsNumber(it));
+        v[i] = it->valuedouble;
+        print_message("    %s = %.4f\n", names[i], v[i]);
+    }
+    assert_true(fabs(v[0] - 0.61) <= 0.15 * 0.61);
+    assert_true(v[1] >= 0.9 && v[1] <= 1.02);
+    assert_true(v[2] < v[1]);
+    assert_true(v[3] > 2 && v[3] < 30);
+    cJSON_Delete(j);
+    free(text);
+    char cmd[300];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    assert_int_equal(system(cmd), 0);
 }
 
 /* The text between the first `open` and the next `close` after it. */
@@ -375,6 +425,7 @@ int main(void)
         cmocka_unit_test(test_cd_of_synthetic_flow),
         cmocka_unit_test(test_finalize_recovers_cd),
         cmocka_unit_test(test_jet_sample),
+        cmocka_unit_test(test_sph_tower_drains),
         cmocka_unit_test(test_vtk_files),
         cmocka_unit_test(test_vtk_binary),
     };
