@@ -7,6 +7,8 @@
 
 #include "helpers.h"
 
+#include <math.h>
+
 #include "fluid/scene.h"
 #include "fluid/sph.h"
 #include "fluid/sph_scene.h"
@@ -30,6 +32,27 @@ static inline struct sph *scene_sim(const char *text, struct scene *sc)
         print_error("%s\n", e2);
     assert_non_null(s);
     return s;
+}
+
+/* Water-like parameters for a solver built by hand (sph_create): rho0 =
+ * 1000, a soft gas (k = 100, c = 10 m/s), the default cfl, dt and speed
+ * bound derived, particles drawn at half a spacing, the lattice's mass.
+ * Tests override what they vary. */
+static inline struct sph_params test_params(int dim, double spacing, double h)
+{
+    struct sph_params p = {0};
+    p.dim = dim;
+    p.spacing = spacing;
+    p.h = h;
+    p.rho0 = 1000;
+    p.k = 100;
+    p.c = 10;
+    p.cfl = 0.4;
+    p.dt_fixed = NAN;
+    p.max_speed = NAN;
+    p.radius = 0.5 * spacing;
+    p.mass = sph_lattice_mass(dim, spacing, h, p.rho0, NULL);
+    return p;
 }
 
 #endif

@@ -110,18 +110,9 @@ static void test_lattice_mass(void **state)
     (void)state;
     /* The mass makes an interior lattice particle have exactly rho0. */
     for (int dim = 2; dim <= 3; dim++) {
-        struct sph_params p = {0};
-        p.dim = dim;
-        p.spacing = 0.02;
-        p.h = 0.04;
-        p.rho0 = 1000;
+        struct sph_params p = test_params(dim, 0.02, 0.04);
         p.k = 1000;
         p.c = sqrt(p.k);
-        p.cfl = 0.4;
-        p.dt_fixed = NAN;
-        p.max_speed = NAN;
-        p.radius = 0.01;
-        p.mass = sph_lattice_mass(dim, p.spacing, p.h, p.rho0, NULL);
         double lo[3] = {-1, -1, -1}, hi[3] = {1, 1, 1}, v[3] = {0, 0, 0};
         char err[256];
         struct sph *s = sph_create(&p, lo, hi, err, sizeof err);
@@ -221,21 +212,14 @@ static void test_bounded_grid(void **state)
     for (int dim = 2; dim <= 3; dim++) {
         struct sph *s[2];
         for (int big = 0; big < 2; big++) {
-            struct sph_params p = {0};
-            p.dim = dim;
-            p.spacing = 0.02;
-            p.h = 0.04;
-            p.rho0 = 1000;
+            struct sph_params p = test_params(dim, 0.02, 0.04);
             p.k = 400;
             p.c = 20;
             p.mu = 0.1;
             p.alpha = 0.1;
             p.clamp_negative = 1;
-            p.cfl = 0.4;
             p.dt_fixed = 2e-4;
             p.max_speed = 100;
-            p.radius = 0.01;
-            p.mass = sph_lattice_mass(dim, p.spacing, p.h, p.rho0, NULL);
             double L = big ? 300 : 2;
             double lo[3] = {-L, -L, -L}, hi[3] = {L, L, L};
             char err[256];
@@ -284,16 +268,8 @@ static void test_cell_faces(void **state)
     for (int dim = 2; dim <= 3; dim++)
         for (size_t c = 0; c < sizeof cells / sizeof cells[0]; c++) {
             double h = cells[c];
-            struct sph_params p = {0};
-            p.dim = dim;
-            p.spacing = h / 4; /* only sizes the neighbour lists here */
-            p.h = h;
-            p.rho0 = 1000;
-            p.k = 100;
-            p.c = 10;
-            p.cfl = 0.4;
-            p.dt_fixed = NAN;
-            p.max_speed = NAN;
+            /* the spacing only sizes the neighbour lists here */
+            struct sph_params p = test_params(dim, h / 4, h);
             p.radius = h / 4;
             p.mass = 1;
             /* periodic: every axis wraps, and pairs across the wrap count */
@@ -360,21 +336,12 @@ static void test_cell_faces(void **state)
 /* A simulation with no gravity over a large domain. */
 static struct sph *blob(int dim, int with_box, double alpha)
 {
-    struct sph_params p = {0};
-    p.dim = dim;
-    p.spacing = 0.02;
-    p.h = dim == 2 ? 0.06 : 0.04;
-    p.rho0 = 1000;
+    struct sph_params p = test_params(dim, 0.02, dim == 2 ? 0.06 : 0.04);
     p.k = 400;
     p.c = 20;
     p.mu = 0.2;
     p.alpha = alpha;
-    p.cfl = 0.4;
-    p.dt_fixed = NAN;
-    p.max_speed = NAN;
-    p.radius = 0.01;
     p.clamp_negative = 1;
-    p.mass = sph_lattice_mass(dim, p.spacing, p.h, p.rho0, NULL);
     double lo[3] = {-2, -2, -2}, hi[3] = {2, 2, 2};
     char err[256];
     struct sph *s = sph_create(&p, lo, hi, err, sizeof err);

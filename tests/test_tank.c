@@ -2,7 +2,7 @@
  * test_tank.c - the real-vs-perfect tank arithmetic on synthetic series,
  * and the VTK particle files read back.
  */
-#include "helpers.h"
+#include "sph_helpers.h"
 
 #include "fluid/record.h"
 #include "fluid/scene.h"
@@ -93,18 +93,7 @@ static void test_finalize_recovers_cd(void **state)
 static void test_jet_sample(void **state)
 {
     (void)state;
-    struct sph_params p = {0};
-    p.dim = 2;
-    p.spacing = 0.005;
-    p.h = 0.01;
-    p.rho0 = 1000;
-    p.k = 100;
-    p.c = 10;
-    p.cfl = 0.4;
-    p.dt_fixed = NAN;
-    p.max_speed = NAN;
-    p.radius = 0.0025;
-    p.mass = sph_lattice_mass(2, p.spacing, p.h, p.rho0, NULL);
+    struct sph_params p = test_params(2, 0.005, 0.01);
     double lo[3] = {0, 0, 0}, hi[3] = {1, 1, 0}, v[3] = {2, -1, 0}, fast[3] = {50, 0, 0};
     char err[256];
     struct sph *s = sph_create(&p, lo, hi, err, sizeof err);
@@ -195,18 +184,7 @@ static const char *between(const char *s, const char *open)
 static void test_vtk_files(void **state)
 {
     (void)state;
-    struct sph_params p = {0};
-    p.dim = 3;
-    p.spacing = 0.05;
-    p.h = 0.1;
-    p.rho0 = 1000;
-    p.k = 100;
-    p.c = 10;
-    p.cfl = 0.4;
-    p.dt_fixed = NAN;
-    p.max_speed = NAN;
-    p.radius = 0.025;
-    p.mass = sph_lattice_mass(3, p.spacing, p.h, p.rho0, NULL);
+    struct sph_params p = test_params(3, 0.05, 0.1);
     double lo[3] = {-1, -1, -1}, hi[3] = {1, 1, 1}, blo[3] = {0, 0, 0}, bhi[3] = {0.2, 0.15, 0.1};
     double v[3] = {1, 2, 3};
     char err[256], dir[128];
