@@ -38,15 +38,16 @@
 
 enum {
     C_T, C_DT, C_STEPS, C_KE, C_DERR_MAX, C_DERR_MEAN, C_VMAX, C_FRONT, C_LEVEL, C_OUTFLOW,
-    C_PARTICLES, C_REMOVED, C_TANK_VOLUME, C_Q, C_H_TOR, C_Q_TOR, C_JET_X, C_JET_SPEED, C_JET_ANGLE, C_DENS_IT, C_DIV_IT,
-    C_DENS_ERR, C_DIV_ERR, C_VISC_IT, C_NCOLS
+    C_PARTICLES, C_REMOVED, C_TANK_VOLUME, C_Q, C_H_TOR, C_Q_TOR, C_JET_X, C_JET_SPEED,
+    C_JET_ANGLE, C_DENS_IT, C_DIV_IT, C_DENS_ERR, C_DIV_ERR, C_VISC_IT, C_NCOLS
 };
 
 static const char *const sph_columns[C_NCOLS] = {
     "t", "dt", "steps", "kinetic_energy", "density_error_max", "density_error_mean", "v_max",
     "front_x", "level", "outflow_volume", "particles", "removed", "tank_volume", "q",
-    "h_torricelli", "q_torricelli", "jet_x", "jet_speed", "jet_angle", "density_iterations", "divergence_iterations",
-    "density_solve_error", "divergence_solve_error", "viscosity_iterations"};
+    "h_torricelli", "q_torricelli", "jet_x", "jet_speed", "jet_angle", "density_iterations",
+    "divergence_iterations", "density_solve_error", "divergence_solve_error",
+    "viscosity_iterations"};
 
 /* ---- scene -> solver ------------------------------------------------------- */
 

@@ -244,7 +244,8 @@ void sph_tank_finalize(struct sph_tank *t, struct record_series *ts, int ct, int
     /* The velocity coefficient: the jet's speed where it leaves against
      * sqrt(2 g h) of the head at that moment, and its angle, over the same
      * steady window. */
-    int cspeed = record_series_column(ts, "jet_speed"), cangle = record_series_column(ts, "jet_angle");
+    int cspeed = record_series_column(ts, "jet_speed");
+    int cangle = record_series_column(ts, "jet_angle");
     double ssum = 0, asum = 0;
     int ks = 0;
     for (int i = 0; i < n && cspeed >= 0 && cangle >= 0; i++) {
