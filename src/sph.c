@@ -359,6 +359,26 @@ int sph_add_ball(struct sph *s, const double c[3], double R, const double v[3])
     return compact(s, first, inside_ball, &b) - first;
 }
 
+/* The mode's velocity potential is S r^2 P_2(cos theta) / 2 about x in 3D
+ * (Lamb, Hydrodynamics, 1932, sec. 275), S (x^2 - y^2) / 2 in 2D: both
+ * divergence-free; a drop of radius R that starts round with it swings to
+ * an amplitude of about S / omega R. */
+void sph_add_strain(struct sph *s, int first, const double c[3], double S)
+{
+    struct sph_particles *P = &s->P;
+    const int dim = s->prm.dim;
+    const double f = dim == 3 ? 0.5 : 1.0;
+    for (int i = first; i < P->n; i++) {
+        double dx = P->x[i] - c[0], dy = P->y[i] - c[1], dz = dim == 3 ? P->z[i] - c[2] : 0;
+        P->vx[i] += S * dx;
+        P->vy[i] -= f * S * dy;
+        if (dim == 3)
+            P->vz[i] -= f * S * dz;
+        double v2 = P->vx[i] * P->vx[i] + P->vy[i] * P->vy[i] + P->vz[i] * P->vz[i];
+        s->v_max = fmax(s->v_max, sqrt(v2));
+    }
+}
+
 void sph_set_viscosity(struct sph *s, int first, int last, double mu)
 {
     for (int i = first; i < last && i < s->P.n; i++)

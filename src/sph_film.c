@@ -521,11 +521,10 @@ int sph_film_draw(struct sph_film *f, struct render *r, struct frame_hud *hud,
         double qi = hh > 0 ? tank->s * sqrt(2 * tank->g * hh) : NAN;
         overlay_line(hud, "flow %.3g %s   ideal %.3g   ratio %.2f", q,
                      dim == 3 ? "m^3/s" : "m^2/s", qi, q / qi);
-        double vol, ht, qt, jx, js, ja;
-        sph_tank_sample(tank, s, &vol, &ht, &qt, &jx, &js, &ja);
+        double js = tank->jet_speed_now;
         if (s->t >= tank->open_at && isfinite(js) && hh > 0)
             overlay_line(hud, "jet %.2f m/s = %.2f x sqrt(2 g h), %.0f deg down", js,
-                         js / sqrt(2 * tank->g * hh), ja);
+                         js / sqrt(2 * tank->g * hh), tank->jet_angle_now);
         if (s->t < tank->open_at)
             overlay_line(hud, "orifice closed until t = %.2f s (settling)", tank->open_at);
     } else if (sc->probe.present) {

@@ -158,29 +158,6 @@ static void add_taylor_green(struct sph *s, int first, const struct scene_block 
     }
 }
 
-/* The irrotational straining flow of a drop's n = 2 mode, about the block's
- * centre c: u = S (x - c) in 2D with v = -S (y - c), and in 3D the
- * axisymmetric u = S (x, -y/2, -z/2) (the velocity potential S r^2 P_2(cos
- * theta) / 2 about x; Lamb, Hydrodynamics, 1932, sec. 275).  Divergence-free
- * in both; a drop of radius R that starts round with it swings to an
- * amplitude of about S / omega R. */
-static void add_strain(struct sph *s, int first, const struct scene_block *b)
-{
-    double S = b->strain_rate, c[3], f = s->prm.dim == 3 ? 0.5 : 1, r = 0;
-    for (int d = 0; d < 3; d++)
-        c[d] = b->shape == BLOCK_BALL ? b->center[d] : 0.5 * (b->min[d] + b->max[d]);
-    for (int i = first; i < s->P.n; i++) {
-        double dx = s->P.x[i] - c[0], dy = s->P.y[i] - c[1];
-        double dz = s->prm.dim == 3 ? s->P.z[i] - c[2] : 0;
-        s->P.vx[i] += S * dx;
-        s->P.vy[i] -= f * S * dy;
-        if (s->prm.dim == 3)
-            s->P.vz[i] -= f * S * dz;
-        r = fmax(r, sqrt(dx * dx + dy * dy + dz * dz));
-    }
-    s->v_max = fmax(s->v_max, fabs(S) * r + vlen3(b->velocity));
-}
-
 /* The simulation's domain: [domain], or the bounds of everything finite
  * with a margin of 2 h. */
 static void scene_domain(const struct scene *sc, const struct sph_params *prm, double lo[3],
@@ -254,8 +231,12 @@ struct sph *sph_create_from_scene(const struct scene *sc, char *err, size_t cap)
         }
         if (b->taylor_green > 0)
             add_taylor_green(s, first, b);
-        if (b->strain_rate != 0)
-            add_strain(s, first, b);
+        if (b->strain_rate != 0) {
+            double c[3];
+            for (int d = 0; d < 3; d++)
+                c[d] = b->shape == BLOCK_BALL ? b->center[d] : 0.5 * (b->min[d] + b->max[d]);
+            sph_add_strain(s, first, c, b->strain_rate);
+        }
         if (!isnan(b->viscosity))
             sph_set_viscosity(s, first, s->P.n, b->viscosity);
     }

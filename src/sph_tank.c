@@ -16,6 +16,7 @@
 void sph_tank_init(struct sph_tank *t, const struct scene *sc, const struct sph *s)
 {
     memset(t, 0, sizeof *t);
+    t->jet_speed_now = t->jet_angle_now = NAN;
     t->cd_measured = t->jet_speed_ratio = t->jet_range_ratio = t->jet_angle = NAN;
     for (int i = 0; i < s->ncol; i++)
         if (s->col[i].shape == SHAPE_TANK) {
@@ -77,11 +78,39 @@ static void measure(struct sph_tank *t, const struct sph *s)
     t->volume = in * s->prm.mass / s->prm.rho0;
 }
 
+/* The jet where it leaves: the particles within one orifice diameter
+ * outside the wall and within the hole's radius of its axis (the vena
+ * contracta lies about half a diameter out): their mean speed and the mean
+ * angle of their velocity below the horizontal (NAN without particles). */
+static void measure_jet(struct sph_tank *t, const struct sph *s)
+{
+    const struct sph_particles *P = &s->P;
+    const double *coord = t->axis == 0 ? P->x : P->z;
+    const double *lat = t->axis == 0 ? P->z : P->x;
+    const double *along = t->axis == 0 ? P->vx : P->vz;
+    const double d = 2 * t->orifice_r;
+    double vs = 0, as = 0;
+    long m = 0;
+    for (int i = 0; i < P->n; i++) {
+        double out = (coord[i] - t->wall_out) * t->side, dy = P->y[i] - t->orifice_y;
+        double db = t->dim == 3 ? lat[i] - t->orifice_mid : 0;
+        if (!(out > 0 && out <= d) || dy * dy + db * db > t->orifice_r * t->orifice_r)
+            continue;
+        double vx = P->vx[i], vy = P->vy[i], vz = P->vz[i];
+        vs += sqrt(vx * vx + vy * vy + vz * vz);
+        as += atan2(-vy, along[i] * t->side) * 180 / M_PI;
+        m++;
+    }
+    t->jet_speed_now = m > 0 ? vs / m : NAN;
+    t->jet_angle_now = m > 0 ? as / m : NAN;
+}
+
 void sph_tank_track(struct sph_tank *t, const struct sph *s)
 {
     if (!t->present)
         return;
     measure(t, s);
+    measure_jet(t, s);
     if (!t->opened && s->t >= t->open_at) {
         t->opened = 1;
         t->h0 = t->level - t->orifice_y;
@@ -144,27 +173,7 @@ void sph_tank_sample(const struct sph_tank *t, const struct sph *s, double *tank
         }
     if (n > 0)
         *jet_x = sum / n;
-    /* The jet where it leaves: the particles within one orifice diameter
-     * outside the wall and within the hole's radius of its axis (the vena
-     * contracta lies about half a diameter out): their mean speed and the
-     * mean angle of their velocity below the horizontal. */
-    const double d = 2 * t->orifice_r;
-    const double *lat = t->axis == 0 ? P->z : P->x;
-    const double *along = t->axis == 0 ? P->vx : P->vz;
-    double vs = 0, as = 0;
-    long m = 0;
-    for (int i = 0; i < P->n; i++) {
-        double out = (coord[i] - t->wall_out) * t->side, dy = P->y[i] - t->orifice_y;
-        double db = t->dim == 3 ? lat[i] - t->orifice_mid : 0;
-        if (!(out > 0 && out <= d) || dy * dy + db * db > t->orifice_r * t->orifice_r)
-            continue;
-        double vx = P->vx[i], vy = P->vy[i], vz = P->vz[i];
-        vs += sqrt(vx * vx + vy * vy + vz * vz);
-        as += atan2(-vy, along[i] * t->side) * 180 / M_PI;
-        m++;
-    }
-    if (m > 0)
-        *jet_speed = vs / m, *jet_angle = as / m;
+    *jet_speed = t->jet_speed_now, *jet_angle = t->jet_angle_now;
 }
 
 double sph_tank_discharge_coefficient(const double *t, const double *q, const double *h, int n,

@@ -521,14 +521,9 @@ static int case_drop_oscillation(const struct scene *sc, struct sph *s, struct v
             return -1;
         stop_all(s);
     }
-    const double t0 = DROP_SETTLE * tc, f = dim == 3 ? 0.5 : 1;
+    const double t0 = DROP_SETTLE * tc;
     drop_centre(s, c, &R);
-    for (int i = 0; i < P->n; i++) {
-        P->vx[i] = S * (P->x[i] - c[0]);
-        P->vy[i] = -f * S * (P->y[i] - c[1]);
-        if (dim == 3)
-            P->vz[i] = -f * S * (P->z[i] - c[2]);
-    }
+    sph_add_strain(s, 0, c, S); /* onto the stopped particles */
     const int samples = 50 * (int)ceil(T / tc), n0 = P->n;
     double *t = fluid_alloc(2 * (size_t)(samples + 1), sizeof *t, "the drop's moment series");
     if (!t) {

@@ -84,9 +84,10 @@ static void test_finalize_recovers_cd(void **state)
     record_series_destroy(ts);
 }
 
-/* The jet's speed and angle where it leaves (sph_tank_sample): the mean over
+/* The jet's speed and angle where it leaves: the mean over
  * the particles within one diameter outside the wall and within the hole's
- * radius of its axis, and none of the others.  A 2D slot of r = 0.02 m at
+ * radius of its axis, and none of the others (measured by sph_tank_track,
+ * reported by sph_tank_sample).  A 2D slot of r = 0.02 m at
  * y = 0.5 in a wall whose outer face is x = 0.3: a block of particles moving
  * at (2, -1) m/s over the window and one particle each just outside it
  * (too far out, too high, inside the wall) moving at 50 m/s. */
@@ -115,7 +116,9 @@ static void test_jet_sample(void **state)
     tk.orifice_y = 0.5;
     tk.orifice_r = 0.02;
     tk.jet_y = 0.2;
+    tk.open_at = 1; /* still closed: tracking only measures */
     double vol, htor, qtor, jx, speed, angle;
+    sph_tank_track(&tk, s);
     sph_tank_sample(&tk, s, &vol, &htor, &qtor, &jx, &speed, &angle);
     print_message("    jet speed %.6f m/s (sqrt 5 = 2.236068), angle %.4f deg (26.5651)\n", speed,
                   angle);

@@ -244,6 +244,10 @@ int sph_add_block(struct sph *s, const double lo[3], const double hi[3], const d
 /* The lattice points of the block around the ball (disc) of centre c and
  * radius R that lie inside it. */
 int sph_add_ball(struct sph *s, const double c[3], double R, const double v[3]);
+/* Add to the velocities of particles first..n-1 the irrotational straining
+ * flow of a drop's n = 2 mode about c: S (x - c) along x and -S (y - c)
+ * along y in 2D; S (x, -y/2, -z/2) about c in 3D. */
+void sph_add_strain(struct sph *s, int first, const double c[3], double S);
 /* Particles [first, last) get the viscosity mu (Pa s; a block of its own
  * liquid); the explicit or implicit choice follows the largest. */
 void sph_set_viscosity(struct sph *s, int first, int last, double mu);

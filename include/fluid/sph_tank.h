@@ -31,6 +31,7 @@ struct sph_tank {
     double hist_t[SPH_TANK_HISTORY], hist_v[SPH_TANK_HISTORY];
     int nhist;
     double level, volume; /* last sample */
+    double jet_speed_now, jet_angle_now; /* last sample: m/s, degrees down (NAN: no jet) */
     /* results */
     double cd_measured, t0, t1;
     double jet_speed_ratio; /* the jet's speed where it leaves / sqrt(2 g h): Cv */
