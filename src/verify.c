@@ -73,6 +73,8 @@
 #include "fluid/verify.h"
 
 #include <dirent.h>
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_roots.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -641,25 +643,56 @@ static int case_standing_wave(const struct scene *sc, struct sph *s, struct veri
     return 2;
 }
 
-/* contact_angle (see the top): the angle of the cap on the plate, from its
- * contact width W (the particles within 1.5 spacings of the plate, plus a
- * spacing) and height H (the highest particle plus half a spacing):
- * theta = 2 atan(2 H / W), the angle of a circular cap; 180 degrees once the
- * liquid has left the plate. */
+/* A circular cap of contact angle theta (through the liquid), radius R:
+ * height H = R (1 - cos theta), area A = R^2 (theta - sin theta cos theta),
+ * so A / H^2 = (theta - sin theta cos theta) / (1 - cos theta)^2, falling
+ * from infinity (theta -> 0) to pi / 4 (a disc, theta = pi). */
+static double cap_shape(double theta, void *p)
+{
+    double c = cos(theta), q = *(const double *)p;
+    return (theta - sin(theta) * c) / ((1 - c) * (1 - c)) - q;
+}
+
+/* contact_angle (see the top): the angle of the circular cap with the
+ * liquid's area A (particles times spacing^2) and height H above the plate
+ * (the highest particle plus half a spacing), the drop-shape reading that
+ * needs no contact width (which the particles resolve only to a spacing,
+ * and which a cap near 180 degrees hardly has); 180 degrees once the
+ * liquid has left the plate (no particle within 1.5 spacings of it) or is
+ * as tall as a disc of its area. */
 static double cap_angle(const struct sph *s, const struct collider *plate)
 {
     const struct sph_particles *P = &s->P;
     const double sp = s->prm.spacing, y0 = plate->d;
-    double lo = HUGE_VAL, hi = -HUGE_VAL, top = -HUGE_VAL;
+    double top = -HUGE_VAL;
+    int touching = 0;
     for (int i = 0; i < P->n; i++) {
         top = fmax(top, P->y[i]);
-        if (P->y[i] - y0 < 1.5 * sp)
-            lo = fmin(lo, P->x[i]), hi = fmax(hi, P->x[i]);
+        touching |= P->y[i] - y0 < 1.5 * sp;
     }
-    if (!(hi >= lo))
+    if (!touching)
         return 180.0;
-    double W = hi - lo + sp, H = top + 0.5 * sp - y0;
-    return 2.0 * atan(2.0 * H / W) * 180.0 / M_PI;
+    double H = top + 0.5 * sp - y0, q = P->n * sp * sp / (H * H);
+    if (!(q > M_PI / 4))
+        return 180.0;
+    gsl_function F = {cap_shape, &q};
+    double lo = 1e-3, hi = M_PI;
+    if (cap_shape(lo, &q) <= 0)
+        return lo * 180.0 / M_PI;
+    gsl_root_fsolver *r = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
+    double theta = NAN;
+    if (r && !gsl_root_fsolver_set(r, &F, lo, hi)) {
+        for (int it = 0; it < 100; it++) {
+            if (gsl_root_fsolver_iterate(r))
+                break;
+            lo = gsl_root_fsolver_x_lower(r), hi = gsl_root_fsolver_x_upper(r);
+            theta = gsl_root_fsolver_root(r);
+            if (gsl_root_test_interval(lo, hi, 0, 1e-10) == GSL_SUCCESS)
+                break;
+        }
+    }
+    gsl_root_fsolver_free(r);
+    return theta * 180.0 / M_PI;
 }
 
 static int case_contact_angle(const struct scene *sc, struct sph *s, struct verify_row *rows,
