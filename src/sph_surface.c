@@ -24,8 +24,8 @@
  * The curvature.  Morris's SPH divergence sum_j V_j (nh_j - nh_i) . grad W_ij
  * assumes a full kernel; at a free surface the neighbours with a normal lie
  * in a band a few spacings thick, and it was measured 12-20 times the true
- * curvature on a disc.  Here it is the band's surface divergence: with the
- * unit normals nh smoothed once over the band (a Shepard mean),
+ * curvature on a disc.  Here it is the band's surface divergence of the
+ * unit normals nh = n / |n|,
  *   G_i = sum_j V_j P (nh_j - nh_i) (P (x_j - x_i))^T w_ij,
  *   M_i = sum_j V_j P (x_j - x_i) (P (x_j - x_i))^T w_ij,   w_ij = |W'(r)| / r,
  *   div nh_i = tr(G_i M_i^+),
@@ -34,10 +34,21 @@
  * exact for a linear field whatever the band's shape (the corrected gradient
  * of Bonet and Lok, CMAME 180, 1999, restricted to the surface).  Without
  * the projection the band's thin direction amplified the normals' noise
- * (kappa h ~ 2.5 on a disc of kappa h = 0.1).  kappa is smoothed once over
- * the band and bounded by (d - 1) SPH_SURFACE_KAPPA_MAX / h (a radius of h); a particle
- * whose band neighbours lie across the surface rather than along it sticks
- * out (a tip: the bound) or sits alone (0).
+ * (kappa h ~ 2.5 on a disc of kappa h = 0.1).  kappa is bounded by (d - 1)
+ * SPH_SURFACE_KAPPA_MAX / h (a radius of h); a particle whose band
+ * neighbours lie across the surface rather than along it sticks out (a tip:
+ * the bound) or sits alone (0).
+ *
+ * Neither the normals nor kappa are smoothed.  Smoothing each once over the
+ * band (a Shepard mean, as this file did to stop 22) took the noise out of
+ * a drop at rest (the surface force per area on drop_2d within 2.4% of
+ * sigma / R, 20% without) but made the force non-conservative: started
+ * near rest, the n = 2 mode of a drop grew by itself as e^(9 t), and the
+ * oscillating drop rang 37% slow with a negative damping.  Without it the
+ * same drop rings within 3.5% of Rayleigh's period and decays within 4.7%
+ * of the set viscosity's rate, so the force does no work of its own; the
+ * Laplace pressure inside the drops stays within 6-10% of sigma / R
+ * (make verify, README "Fluid properties").
  *
  * The delta function.  The particles sample only the liquid's side of the
  * surface, so sum V |n| through it is not 1 (0.42 on the flat lattice at h
@@ -48,9 +59,9 @@
  * capillary waves resolved down to a particle spacing dx: dt <= 0.25
  * sqrt(rho0 dx^3 / (2 pi sigma)) (Brackbill et al., eq. 60; sph_dt_limits).
  * kernel_radius must be 3 spacings: with 2 the band is one particle thick.
- * Measured (make verify): the surface force per area within 1-4% of sigma /
- * R on 2D drops and 12.8% low on a 3D ball; the DFSPH pressure inside a 2D
- * drop 1.75-5 times sigma / R (README, "Fluid properties").
+ * Measured (make verify, DFSPH): the pressure inside the drops within 6-10%
+ * of the Laplace jump; the surface force per area 10-20% low (its one
+ * step's noise).
  */
 #include <math.h>
 #include <stdlib.h>
@@ -77,8 +88,8 @@ int sph_surface_reserve(struct sph_surface *t, int n)
     if (n <= t->cap && t->n)
         return 0;
     int cap = n > 1024 ? n : 1024;
-    double **a[] = {&t->n, &t->u, &t->w, &t->kappa, &t->ks, &t->band};
-    const int width[] = {3, 3, 3, 1, 1, 1};
+    double **a[] = {&t->n, &t->u, &t->kappa, &t->band};
+    const int width[] = {3, 3, 1, 1};
     for (size_t q = 0; q < sizeof a / sizeof a[0]; q++) {
         double *x = realloc(*a[q], (size_t)cap * (size_t)width[q] * sizeof(double));
         if (!x)
@@ -91,7 +102,7 @@ int sph_surface_reserve(struct sph_surface *t, int n)
 
 void sph_surface_free(struct sph_surface *t)
 {
-    free(t->n), free(t->u), free(t->w), free(t->kappa), free(t->ks), free(t->band);
+    free(t->n), free(t->u), free(t->kappa), free(t->band);
     memset(t, 0, sizeof *t);
 }
 
@@ -136,48 +147,6 @@ static void colour_gradient(struct sph *s)
             sx += gw * dx, sy += gw * dy, sz += gw * dz;
         }
         nv[3 * i] = sx, nv[3 * i + 1] = sy, nv[3 * i + 2] = sz;
-    }
-}
-
-/* Weighted mean over particle i's band neighbours (itself included) of a
- * field f of width w (1 or 3) into out: sum V_j W_ij f_j / sum V_j W_ij. */
-static void band_smooth(struct sph *s, const double *f, int w, double *out)
-{
-    const struct sph_particles *P = &s->P;
-    const struct grid *g = &s->grid;
-    const struct kernel *k = &s->kern;
-    const double *nv = s->surf.n;
-    const int n = P->n, dim = s->prm.dim, per = sph_any_periodic(s);
-    const double m = s->prm.mass, h2 = k->h2, band2 = band_threshold2(s);
-#pragma omp parallel for schedule(static)
-    for (int i = 0; i < n; i++) {
-        double acc[3] = {0, 0, 0};
-        if (in_band(nv, i, band2)) {
-            double ws = m / P->rho[i] * kernel_cubic(k, 0);
-            for (int c = 0; c < w; c++)
-                acc[c] = ws * f[w * i + c];
-            struct nbrs fl;
-            fluid_nbrs(s, i, &fl);
-            FOR_NBRS(fl, jj, j)
-            {
-                if (j == i || !in_band(nv, j, band2))
-                    continue;
-                double dx, dy, dz;
-                SEPARATION(g, per, dim, P->x[i], P->y[i], P->z[i], P->x[j], P->y[j], P->z[j],
-                           dx, dy, dz);
-                double r2 = dx * dx + dy * dy + dz * dz;
-                if (!(r2 < h2))
-                    continue;
-                double wj = m / P->rho[j] * kernel_cubic(k, r2);
-                ws += wj;
-                for (int c = 0; c < w; c++)
-                    acc[c] += wj * f[w * j + c];
-            }
-            for (int c = 0; c < w; c++)
-                acc[c] /= ws;
-        }
-        for (int c = 0; c < w; c++)
-            out[w * i + c] = acc[c];
     }
 }
 
@@ -332,21 +301,10 @@ double sph_surface_tension(struct sph *s)
     struct sph_surface *t = &s->surf;
     const int n = P->n;
     colour_gradient(s);
-    /* the unit normals, smoothed over the band SPH_SURFACE_SMOOTH times */
+    /* the unit normals */
     memcpy(t->u, t->n, 3 * (size_t)n * sizeof *t->u);
     normalise(n, t->u);
-    for (int pass = 0; pass < SPH_SURFACE_SMOOTH; pass++) {
-        band_smooth(s, t->u, 3, t->w);
-        normalise(n, t->w);
-        double *x = t->u;
-        t->u = t->w, t->w = x;
-    }
     curvature(s, t->u);
-    for (int pass = 0; pass < SPH_SURFACE_SMOOTH_KAPPA; pass++) {
-        band_smooth(s, t->kappa, 1, t->ks);
-        double *x = t->kappa;
-        t->kappa = t->ks, t->ks = x;
-    }
     band_integral(s, t->u, t->band);
     const double sigma = s->prm.sigma;
     const double *nv = t->n, *kap = t->kappa, *bi = t->band;

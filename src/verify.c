@@ -383,18 +383,31 @@ static int drop_checks(const struct scene *sc, const struct sph *s, const char *
     return 0;
 }
 
+/* A drop that lost a tenth of its n0 particles (they left the domain) is
+ * not one drop: say so in err (-1), else 0. */
+static int drop_shed(const struct sph *s, int n0, const char *what, char *err, size_t cap)
+{
+    if (s->P.n >= n0 - n0 / 10)
+        return 0;
+    snprintf(err, cap, "the drop shed %d of its %d particles by t = %.3g s (they left the "
+                       "domain): no %s to measure",
+             n0 - s->P.n, n0, s->t, what);
+    return -1;
+}
+
 static int case_drop(const struct scene *sc, struct sph *s, struct verify_row *rows, char *err,
                      size_t cap)
 {
     if (drop_checks(sc, s, "drop", err, cap))
         return -2;
     const struct sph_particles *P = &s->P;
-    const int dim = s->prm.dim;
+    const int dim = s->prm.dim, n0 = P->n;
     double T = sc->scene.duration, t0 = 0.8 * T, psum = 0, c[3], R = 0;
     if (run_to(s, t0, err, cap))
         return -1;
     for (int k = 1; k <= SNAPSHOTS; k++) {
-        if (run_to(s, t0 + (T - t0) * k / SNAPSHOTS, err, cap))
+        if (run_to(s, t0 + (T - t0) * k / SNAPSHOTS, err, cap) ||
+            drop_shed(s, n0, "drop at rest", err, cap))
             return -1;
         drop_centre(s, c, &R);
         double p = 0;
@@ -539,10 +552,7 @@ static int case_drop_oscillation(const struct scene *sc, struct sph *s, struct v
             free(t);
             return -1;
         }
-        if (P->n < n0 - n0 / 10) { /* a drop that sheds a tenth is not oscillating */
-            snprintf(err, cap, "the drop shed %d of its %d particles by t = %.3g s (they left "
-                               "the domain): no oscillation to measure",
-                     n0 - P->n, n0, t[k]);
+        if (drop_shed(s, n0, "oscillation", err, cap)) {
             free(t);
             return -1;
         }

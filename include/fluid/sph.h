@@ -145,16 +145,13 @@ struct sph_visc {
  * and the curvature of the last force pass. */
 struct sph_surface {
     double *n;     /* the colour gradient */
-    double *u, *w; /* the unit normals, smoothed; scratch */
-    double *kappa, *ks; /* the curvature; scratch */
+    double *u;     /* the unit normals */
+    double *kappa; /* the curvature */
     int cap;
     double *band; /* the band's integral of |n| through the surface (sph_surface.c) */
 };
-/* the surface band: particles with |n| >= SPH_SURFACE_BAND / h; the unit
- * normals and the curvature are smoothed over it this many times */
+/* the surface band: particles with |n| >= SPH_SURFACE_BAND / h */
 #define SPH_SURFACE_BAND 0.2
-#define SPH_SURFACE_SMOOTH 1
-#define SPH_SURFACE_SMOOTH_KAPPA 1
 #define SPH_SURFACE_KAPPA_MAX 1.0
 
 #define SPH_MAX_COLLIDERS 16
