@@ -39,16 +39,20 @@
  * neighbours lie across the surface rather than along it sticks out (a tip:
  * the bound) or sits alone (0).
  *
- * Neither the normals nor kappa are smoothed.  Smoothing each once over the
- * band (a Shepard mean, as this file did to stop 22) took the noise out of
- * a drop at rest (the surface force per area on drop_2d within 2.4% of
- * sigma / R, 20% without) but made the force non-conservative: started
- * near rest, the n = 2 mode of a drop grew by itself as e^(9 t), and the
- * oscillating drop rang 37% slow with a negative damping.  Without it the
- * same drop rings within 3.5% of Rayleigh's period and decays within 4.7%
- * of the set viscosity's rate, so the force does no work of its own; the
- * Laplace pressure inside the drops stays within 6-10% of sigma / R
- * (make verify, README "Fluid properties").
+ * Away from walls neither the normals nor kappa are smoothed.  Smoothing
+ * each once over the band (a Shepard mean, as this file did everywhere to
+ * stop 22) took the noise out of a drop at rest (the surface force per area
+ * on drop_2d within 2.4% of sigma / R, 20% without) but made the force
+ * non-conservative: started near rest, the n = 2 mode of a drop grew by
+ * itself as e^(9 t), and the oscillating drop rang 37% slow with a negative
+ * damping.  Without it the same drop rings within 3.5% of Rayleigh's
+ * period and decays within 4.7% of the set viscosity's rate, so the force
+ * does no work of its own; the Laplace pressure inside the drops stays
+ * within 6-10% of sigma / R.  Near a wall (a boundary particle within h)
+ * the band is still smoothed: there the colour gradient mixes the liquid's
+ * sum with the wall's, and unsmoothed the wetting drop of sessile_drop_2d
+ * flung particles off its contact line and broke up by 0.9 s (make verify,
+ * README "Fluid properties").
  *
  * The delta function.  The particles sample only the liquid's side of the
  * surface, so sum V |n| through it is not 1 (0.42 on the flat lattice at h
@@ -88,8 +92,8 @@ int sph_surface_reserve(struct sph_surface *t, int n)
     if (n <= t->cap && t->n)
         return 0;
     int cap = n > 1024 ? n : 1024;
-    double **a[] = {&t->n, &t->u, &t->kappa, &t->band};
-    const int width[] = {3, 3, 1, 1};
+    double **a[] = {&t->n, &t->u, &t->w, &t->kappa, &t->ks, &t->band, &t->near_wall};
+    const int width[] = {3, 3, 3, 1, 1, 1, 1};
     for (size_t q = 0; q < sizeof a / sizeof a[0]; q++) {
         double *x = realloc(*a[q], (size_t)cap * (size_t)width[q] * sizeof(double));
         if (!x)
@@ -102,7 +106,8 @@ int sph_surface_reserve(struct sph_surface *t, int n)
 
 void sph_surface_free(struct sph_surface *t)
 {
-    free(t->n), free(t->u), free(t->kappa), free(t->band);
+    free(t->n), free(t->u), free(t->w), free(t->kappa), free(t->ks), free(t->band);
+    free(t->near_wall);
     memset(t, 0, sizeof *t);
 }
 
@@ -132,21 +137,70 @@ static void colour_gradient(struct sph *s)
             double gw = m / P->rho[j] * kernel_cubic_grad_over_r(k, r2);
             sx += gw * dx, sy += gw * dy, sz += gw * dz;
         }
+        int wall = 0;
         FOR_NBRS(b, jj, j)
         {
-            double a = s->col[s->B.collider[j]].adhesion;
-            if (!(a > 0))
-                continue;
             double dx, dy, dz;
             SEPARATION(g, per, dim, P->x[i], P->y[i], P->z[i], s->B.x[j], s->B.y[j], s->B.z[j],
                        dx, dy, dz);
-            double r2 = dx * dx + dy * dy + dz * dz;
+            double r2 = dx * dx + dy * dy + dz * dz, a = s->col[s->B.collider[j]].adhesion;
             if (!(r2 < h2))
+                continue;
+            wall = 1;
+            if (!(a > 0))
                 continue;
             double gw = a * s->B.psi[j] / rho0 * kernel_cubic_grad_over_r(k, r2);
             sx += gw * dx, sy += gw * dy, sz += gw * dz;
         }
         nv[3 * i] = sx, nv[3 * i + 1] = sy, nv[3 * i + 2] = sz;
+        s->surf.near_wall[i] = wall;
+    }
+}
+
+/* Weighted mean over particle i's band neighbours (itself included) of a
+ * field f of width w (1 or 3) into out: sum V_j W_ij f_j / sum V_j W_ij,
+ * for the particles of the band near a wall (t->near_wall); the others
+ * keep f. */
+static void band_smooth(struct sph *s, const double *f, int w, double *out)
+{
+    const struct sph_particles *P = &s->P;
+    const struct grid *g = &s->grid;
+    const struct kernel *k = &s->kern;
+    const double *nv = s->surf.n;
+    const int n = P->n, dim = s->prm.dim, per = sph_any_periodic(s);
+    const double m = s->prm.mass, h2 = k->h2, band2 = band_threshold2(s);
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; i++) {
+        double acc[3] = {0, 0, 0};
+        if (!(s->surf.near_wall[i] > 0)) {
+            for (int c = 0; c < w; c++)
+                acc[c] = f[w * i + c];
+        } else if (in_band(nv, i, band2)) {
+            double ws = m / P->rho[i] * kernel_cubic(k, 0);
+            for (int c = 0; c < w; c++)
+                acc[c] = ws * f[w * i + c];
+            struct nbrs fl;
+            fluid_nbrs(s, i, &fl);
+            FOR_NBRS(fl, jj, j)
+            {
+                if (j == i || !in_band(nv, j, band2))
+                    continue;
+                double dx, dy, dz;
+                SEPARATION(g, per, dim, P->x[i], P->y[i], P->z[i], P->x[j], P->y[j], P->z[j],
+                           dx, dy, dz);
+                double r2 = dx * dx + dy * dy + dz * dz;
+                if (!(r2 < h2))
+                    continue;
+                double wj = m / P->rho[j] * kernel_cubic(k, r2);
+                ws += wj;
+                for (int c = 0; c < w; c++)
+                    acc[c] += wj * f[w * j + c];
+            }
+            for (int c = 0; c < w; c++)
+                acc[c] /= ws;
+        }
+        for (int c = 0; c < w; c++)
+            out[w * i + c] = acc[c];
     }
 }
 
@@ -301,10 +355,17 @@ double sph_surface_tension(struct sph *s)
     struct sph_surface *t = &s->surf;
     const int n = P->n;
     colour_gradient(s);
-    /* the unit normals */
+    /* the unit normals, smoothed near walls */
     memcpy(t->u, t->n, 3 * (size_t)n * sizeof *t->u);
     normalise(n, t->u);
+    band_smooth(s, t->u, 3, t->w);
+    normalise(n, t->w);
+    double *x = t->u;
+    t->u = t->w, t->w = x;
     curvature(s, t->u);
+    band_smooth(s, t->kappa, 1, t->ks);
+    x = t->kappa;
+    t->kappa = t->ks, t->ks = x;
     band_integral(s, t->u, t->band);
     const double sigma = s->prm.sigma;
     const double *nv = t->n, *kap = t->kappa, *bi = t->band;

@@ -145,8 +145,9 @@ struct sph_visc {
  * and the curvature of the last force pass. */
 struct sph_surface {
     double *n;     /* the colour gradient */
-    double *u;     /* the unit normals */
-    double *kappa; /* the curvature */
+    double *u, *w;      /* the unit normals; scratch */
+    double *kappa, *ks; /* the curvature; scratch */
+    double *near_wall;  /* 1: a boundary particle within h (the band is smoothed there) */
     int cap;
     double *band; /* the band's integral of |n| through the surface (sph_surface.c) */
 };
