@@ -7,7 +7,6 @@
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_integration.h>
 #include <gsl/gsl_odeiv2.h>
-#include <gsl/gsl_roots.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -128,24 +127,11 @@ static double tail_level(struct tail *tl, double target, double hmax)
 {
     tl->target = target;
     gsl_function f = {tail_residual, tl};
-    gsl_root_fsolver *rs = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
-    if (!rs) {
-        tl->status = GSL_ENOMEM;
-        return 0;
-    }
-    double lo = 0.0, hi = hmax, root = NAN;
-    int st = gsl_root_fsolver_set(rs, &f, lo, hi), converged = 0;
-    for (int it = 0; st == GSL_SUCCESS && it < 200 && !converged; it++) {
-        st = gsl_root_fsolver_iterate(rs);
-        root = gsl_root_fsolver_root(rs);
-        lo = gsl_root_fsolver_x_lower(rs);
-        hi = gsl_root_fsolver_x_upper(rs);
-        converged = gsl_root_test_interval(lo, hi, 1e-300, 1e-14) == GSL_SUCCESS;
-    }
-    gsl_root_fsolver_free(rs);
+    double root;
+    int st = util_root_brent(&f, 0.0, hmax, 1e-300, 1e-14, 200, &root);
     /* a failed or unconverged solve is an error, not a guess */
-    if (!converged && !tl->status)
-        tl->status = st != GSL_SUCCESS ? st : GSL_EMAXITER;
+    if (st && !tl->status)
+        tl->status = st;
     return root;
 }
 

@@ -7,6 +7,8 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <float.h>
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_roots.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdint.h>
@@ -201,4 +203,26 @@ int util_mkdirs(const char *path)
     if (mkdir(buf, 0777) != 0 && errno != EEXIST)
         return -1;
     return 0;
+}
+
+int util_root_brent(struct gsl_function_struct *f, double lo, double hi, double epsabs,
+                    double epsrel, int maxit, double *root)
+{
+    *root = NAN;
+    double flo = GSL_FN_EVAL(f, lo), fhi = GSL_FN_EVAL(f, hi);
+    if (!(flo * fhi <= 0))
+        return GSL_EINVAL;
+    gsl_root_fsolver *rs = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
+    if (!rs)
+        return GSL_ENOMEM;
+    int st = gsl_root_fsolver_set(rs, f, lo, hi), converged = 0;
+    for (int it = 0; st == GSL_SUCCESS && it < maxit && !converged; it++) {
+        st = gsl_root_fsolver_iterate(rs);
+        *root = gsl_root_fsolver_root(rs);
+        lo = gsl_root_fsolver_x_lower(rs);
+        hi = gsl_root_fsolver_x_upper(rs);
+        converged = gsl_root_test_interval(lo, hi, epsabs, epsrel) == GSL_SUCCESS;
+    }
+    gsl_root_fsolver_free(rs);
+    return converged ? GSL_SUCCESS : st != GSL_SUCCESS ? st : GSL_EMAXITER;
 }

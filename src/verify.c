@@ -73,8 +73,7 @@
 #include "fluid/verify.h"
 
 #include <dirent.h>
-#include <gsl/gsl_errno.h>
-#include <gsl/gsl_roots.h>
+#include <gsl/gsl_math.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -686,22 +685,12 @@ static double cap_angle(const struct sph *s, const struct collider *plate)
     if (!(q > M_PI / 4))
         return 180.0;
     gsl_function F = {cap_shape, &q};
-    double lo = 1e-3, hi = M_PI;
+    const double lo = 1e-3, hi = M_PI;
     if (cap_shape(lo, &q) <= 0)
         return lo * 180.0 / M_PI;
-    gsl_root_fsolver *r = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
-    double theta = NAN;
-    if (r && !gsl_root_fsolver_set(r, &F, lo, hi)) {
-        for (int it = 0; it < 100; it++) {
-            if (gsl_root_fsolver_iterate(r))
-                break;
-            lo = gsl_root_fsolver_x_lower(r), hi = gsl_root_fsolver_x_upper(r);
-            theta = gsl_root_fsolver_root(r);
-            if (gsl_root_test_interval(lo, hi, 0, 1e-10) == GSL_SUCCESS)
-                break;
-        }
-    }
-    gsl_root_fsolver_free(r);
+    double theta;
+    if (util_root_brent(&F, lo, hi, 0, 1e-10, 100, &theta))
+        return NAN;
     return theta * 180.0 / M_PI;
 }
 

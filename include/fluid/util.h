@@ -1,6 +1,7 @@
 /*
  * util.h - the few helpers every module shares: checked allocation, error
- * text, wall-clock time and files that appear only when complete.
+ * text, wall-clock time, files that appear only when complete, and a
+ * bracketed root.
  *
  * Invariants: fluid_alloc never returns a buffer smaller than n * size (it
  * refuses the overflow instead); an output written through util_file_* is
@@ -49,6 +50,14 @@ void util_sync_dir(const char *path);
  * -0 is written as 0.  buf needs UTIL_DOUBLE_CHARS bytes.  Returns buf. */
 #define UTIL_DOUBLE_CHARS 32
 char *util_fmt_double(char *buf, size_t cap, double v);
+
+/* The root of f in [lo, hi] by GSL's Brent solver, to |hi - lo| <= epsabs
+ * + epsrel |x|, in at most maxit iterations; *root is its last estimate.
+ * Returns a GSL status: GSL_SUCCESS, GSL_EINVAL (f(lo) and f(hi) of the same
+ * sign), GSL_EMAXITER, GSL_ENOMEM or the solver's own. */
+struct gsl_function_struct;
+int util_root_brent(struct gsl_function_struct *f, double lo, double hi, double epsabs,
+                    double epsrel, int maxit, double *root);
 
 /* mkdir -p; 0 on success. */
 int util_mkdirs(const char *path);
