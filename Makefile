@@ -68,7 +68,7 @@ HDRS     := $(wildcard include/fluid/*.h)
 DEPS_STAMP := .deps-ok
 
 .SECONDARY:
-.PHONY: all deps run study test test-plain test-san bench verify hdr-check format clean \
+.PHONY: all deps run study test test-build test-plain test-san bench verify hdr-check format clean \
         install uninstall man fuzz
 all: $(BUILD)/fluid $(BUILD)/fluid.1
 
@@ -140,17 +140,35 @@ study: $(BUILD)/fluid
 	$(BUILD)/fluid study scenes/studies/$(STUDY).study $(ARGS)
 
 # Tests run from the repository root so they can find scenes/ and tests/data/.
+# `make test` builds both configurations, then runs all their programs, the
+# sanitizer build's first (the slowest), JOBS at a time (default: the cores;
+# most tests are single-threaded): each one's output is printed whole when it
+# ends, with its wall time, and every program runs even when one fails.
+JOBS     ?= $(shell nproc 2>/dev/null || echo 2)
+SAN_TEST := SANITIZE=address,undefined
 test: deps
-	@$(MAKE) --no-print-directory test-plain
-	@$(MAKE) --no-print-directory SANITIZE=address,undefined test-plain
+	@$(MAKE) --no-print-directory -j$(JOBS) test-build
+	@$(MAKE) --no-print-directory -j$(JOBS) $(SAN_TEST) test-build
+	@$(MAKE) --no-print-directory -j$(JOBS) -k -Otarget \
+	    $(patsubst build/%,test-run/build-san/%,$(TESTS)) $(addprefix test-run/,$(TESTS)) \
+	    || { echo "SOME TESTS FAILED"; exit 1; }
+	@echo "all tests passed (build, build-san)"
 
-test-plain: $(TESTS) $(BUILD)/fluid
-	@failed=0; for t in $(TESTS); do \
-	    echo "== $$t"; \
-	    OMP_WAIT_POLICY=PASSIVE FLUID_BIN=$(BUILD)/fluid ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0 $$t || failed=1; \
-	done; \
-	if [ $$failed -ne 0 ]; then echo "SOME TESTS FAILED ($(BUILD))"; exit 1; fi; \
-	echo "all tests passed ($(BUILD))"
+test-build: $(TESTS) $(BUILD)/fluid
+
+# One configuration, one program after another.
+test-plain: test-build
+	@$(MAKE) --no-print-directory -k $(addprefix test-run/,$(TESTS)) \
+	    || { echo "SOME TESTS FAILED ($(BUILD))"; exit 1; }
+	@echo "all tests passed ($(BUILD))"
+
+# test-run/<build>/tests/<name>: run that program with its build's fluid.
+test-run/%:
+	@t0=$$(date +%s.%N); \
+	OMP_WAIT_POLICY=PASSIVE FLUID_BIN=$(firstword $(subst /, ,$*))/fluid ASAN_OPTIONS=detect_leaks=1 \
+	    LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0 $* 2>&1; rc=$$?; \
+	echo "== $* $$( [ $$rc -eq 0 ] && echo passed || echo FAILED ) in $$(awk "BEGIN { printf \"%.1f\", $$(date +%s.%N) - $$t0 }") s"; \
+	exit $$rc
 
 bench: $(BUILD)/fluid
 	$(BUILD)/fluid bench --dim 3 --particles 100000 --steps 50 --threads 2

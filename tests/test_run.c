@@ -145,6 +145,10 @@ static void rm_rf(const char *dir)
     assert_int_equal(system(cmd), 0);
 }
 
+/* The interrupted runs use dam_break_2d at twice its spacing (a quarter of
+ * its particles): what they check does not depend on the resolution. */
+#define COARSE_2D "--set", "fluid.particle_spacing=0.02", "--set", "fluid.kernel_radius=0.06"
+
 /* Ctrl-C during a run: exit 130, the outputs so far, nothing temporary left,
  * no ffmpeg left running. */
 static void test_sigint(void **state)
@@ -155,7 +159,8 @@ static void test_sigint(void **state)
     snprintf(out, sizeof out, "%s/run", dir);
     snprintf(log, sizeof log, "%s/log", dir);
     pid_t pid = spawn_fluid(log, "run", "dam_break_2d", "-o", out, "--set", "scene.duration=4",
-                            "--set", "render.width=320", "--set", "render.height=180", NULL);
+                            "--set", "render.width=320", "--set", "render.height=180", COARSE_2D,
+                            NULL);
     snprintf(probe, sizeof probe, "%s/frames/frame_00004.png", out);
     assert_true(wait_for(probe, pid));
     assert_int_equal(kill(pid, SIGINT), 0);
@@ -178,7 +183,7 @@ static void test_sigint(void **state)
      * left, no ffmpeg left. */
     snprintf(out, sizeof out, "%s/twice", dir);
     pid = spawn_fluid(log, "run", "dam_break_2d", "-o", out, "--set", "scene.duration=4", "--set",
-                      "output.checkpoint=0", NULL);
+                      "output.checkpoint=0", COARSE_2D, NULL);
     snprintf(probe, sizeof probe, "%s/frames/frame_00030.png", out);
     assert_true(wait_for(probe, pid));
     kill(pid, SIGINT);
@@ -191,7 +196,7 @@ static void test_sigint(void **state)
     /* SIGTERM: 143. */
     snprintf(out, sizeof out, "%s/term", dir);
     pid = spawn_fluid(log, "run", "dam_break_2d", "-o", out, "--no-video", "--set",
-                      "scene.duration=4", NULL);
+                      "scene.duration=4", COARSE_2D, NULL);
     snprintf(probe, sizeof probe, "%s/scene.resolved", out);
     assert_true(wait_for(probe, pid));
     sleep_ms(300);
@@ -206,7 +211,8 @@ static void test_sigint(void **state)
 /* Run scene for 0.8 s into dir/ref; run it again into dir/cut with
  * checkpoints, SIGKILL it a few frames past the first one, resume it: the
  * time series and the final state must be bitwise those of the reference. */
-static void kill_resume_equal(const char *scene, const char *dir, char *cut, size_t cutcap)
+static void kill_resume_equal(const char *scene, const char *kernel, const char *dir, char *cut,
+                              size_t cutcap)
 {
     char ref[300], log[300], probe[400];
     snprintf(ref, sizeof ref, "%s/ref", dir);
@@ -214,10 +220,12 @@ static void kill_resume_equal(const char *scene, const char *dir, char *cut, siz
     snprintf(log, sizeof log, "%s/log", dir);
     const char *dur = "scene.duration=0.8";
     assert_int_equal(run_fluid(NULL, 0, "run", scene, "-o", ref, "--no-video", "--vtk",
-                               "--quiet", "--set", dur, NULL),
+                               "--quiet", "--set", dur, "--set", "fluid.particle_spacing=0.02",
+                               "--set", kernel, NULL),
                      0);
-    pid_t pid = spawn_fluid(log, "run", scene, "-o", cut, "--no-video", "--vtk", "--set",
-                            dur, "--set", "output.checkpoint=0.05", NULL);
+    pid_t pid = spawn_fluid(log, "run", scene, "-o", cut, "--no-video", "--vtk", "--set", dur,
+                            "--set", "output.checkpoint=0.05", "--set",
+                            "fluid.particle_spacing=0.02", "--set", kernel, NULL);
     snprintf(probe, sizeof probe, "%s/checkpoint.fluid", cut);
     assert_true(wait_for(probe, pid));
     snprintf(probe, sizeof probe, "%s/vtk/particles_00006.vtu", cut);
@@ -252,7 +260,7 @@ static void test_kill_and_resume_dfsph(void **state)
     (void)state;
     char dir[128], cut[300];
     temp_dir(dir, sizeof dir);
-    kill_resume_equal("dam_break_2d_dfsph", dir, cut, sizeof cut);
+    kill_resume_equal("dam_break_2d_dfsph", "fluid.kernel_radius=0.04", dir, cut, sizeof cut);
     assert_summary(cut, "ok", NULL);
     /* the summary's solver means span the whole run, across the kill */
     const char *keys[] = {"\"density_iterations_mean\"", "\"divergence_iterations_mean\""};
@@ -281,7 +289,7 @@ static void test_kill_and_resume(void **state)
     temp_dir(dir, sizeof dir);
     snprintf(log, sizeof log, "%s/log", dir);
     const char *dur = "scene.duration=0.8";
-    kill_resume_equal("dam_break_2d", dir, cut, sizeof cut);
+    kill_resume_equal("dam_break_2d", "fluid.kernel_radius=0.06", dir, cut, sizeof cut);
     assert_summary(cut, "ok", NULL);
     snprintf(probe, sizeof probe, "%s/checkpoint.fluid", cut);
     assert_false(path_exists(probe)); /* finished: nothing left to resume */
@@ -289,8 +297,8 @@ static void test_kill_and_resume(void **state)
     assert_non_null(strstr(err, "has no checkpoint"));
 
     /* A changed scene is refused. */
-    pid_t pid = spawn_fluid(log, "run", "dam_break_2d", "-o", cut, "--no-video", "--set", dur, "--set",
-                      "output.checkpoint=0.05", NULL);
+    pid_t pid = spawn_fluid(log, "run", "dam_break_2d", "-o", cut, "--no-video", "--set", dur,
+                            "--set", "output.checkpoint=0.05", COARSE_2D, NULL);
     snprintf(probe, sizeof probe, "%s/checkpoint.fluid", cut);
     assert_true(wait_for(probe, pid));
     kill(pid, SIGKILL);
