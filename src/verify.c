@@ -394,6 +394,28 @@ static int drop_shed(const struct sph *s, int n0, const char *what, char *err, s
     return -1;
 }
 
+/* The surface force's inward traction on a drop centred at c, from the last
+ * force pass: sum_i m a_i . (c - x_i) / |c - x_i| over the band (N/m in
+ * 2D, N in 3D; per area of the circle or sphere of radius R it is the jump
+ * the force supports). */
+static double surface_traction(const struct sph *s, const double c[3])
+{
+    const struct sph_particles *P = &s->P;
+    const int dim = s->prm.dim;
+    double F = 0;
+    for (int i = 0; i < P->n; i++) {
+        const double *n = s->surf.n + 3 * i;
+        if (!(s->surf.band[i] > 0))
+            continue;
+        double dx = c[0] - P->x[i], dy = c[1] - P->y[i], dz = dim == 3 ? c[2] - P->z[i] : 0;
+        double r = sqrt(dx * dx + dy * dy + dz * dz), a = s->prm.sigma * s->surf.kappa[i] /
+                                                            (P->rho[i] * s->surf.band[i]);
+        if (r > 0)
+            F += s->prm.mass * a * (n[0] * dx + n[1] * dy + n[2] * dz) / r;
+    }
+    return F;
+}
+
 static int case_drop(const struct scene *sc, struct sph *s, struct verify_row *rows, char *err,
                      size_t cap)
 {
@@ -401,7 +423,7 @@ static int case_drop(const struct scene *sc, struct sph *s, struct verify_row *r
         return -2;
     const struct sph_particles *P = &s->P;
     const int dim = s->prm.dim, n0 = P->n;
-    double T = sc->scene.duration, t0 = 0.8 * T, psum = 0, c[3], R = 0;
+    double T = sc->scene.duration, t0 = 0.8 * T, psum = 0, fsum = 0, c[3], R = 0;
     if (run_to(s, t0, err, cap))
         return -1;
     for (int k = 1; k <= SNAPSHOTS; k++) {
@@ -417,6 +439,7 @@ static int case_drop(const struct scene *sc, struct sph *s, struct verify_row *r
                 p += P->p[i], m++;
         }
         psum += m ? p / m : NAN;
+        fsum += surface_traction(s, c);
     }
     /* the surface: the outer particles of the band of the last force pass */
     double rmin = HUGE_VAL, rmax = 0;
@@ -430,25 +453,12 @@ static int case_drop(const struct scene *sc, struct sph *s, struct verify_row *r
             continue;
         rmin = fmin(rmin, r), rmax = fmax(rmax, r);
     }
-    /* the surface force's inward traction: sum_i m a_i . (c - x_i) / |c - x_i|
-     * over the band, per area of the sphere of radius R */
-    double F = 0;
-    for (int i = 0; i < P->n; i++) {
-        const double *n = s->surf.n + 3 * i;
-        if (!(s->surf.band[i] > 0))
-            continue;
-        double dx = c[0] - P->x[i], dy = c[1] - P->y[i], dz = dim == 3 ? c[2] - P->z[i] : 0;
-        double r = sqrt(dx * dx + dy * dy + dz * dz), a = s->prm.sigma * s->surf.kappa[i] /
-                                                            (P->rho[i] * s->surf.band[i]);
-        if (r > 0)
-            F += s->prm.mass * a * (n[0] * dx + n[1] * dy + n[2] * dz) / r;
-    }
     double area = dim == 3 ? 4 * M_PI * R * R : 2 * M_PI * R;
     double jump = (dim - 1) * s->prm.sigma / R;
     char q[128];
     snprintf(q, sizeof q, "surface force per area (Pa) vs %ssigma / R, R = %.4g m, sigma = %g N/m",
              dim == 3 ? "2 " : "", R, s->prm.sigma);
-    row(&rows[0], sc->scene.name, q, F / area, jump, 0.15, 0);
+    row(&rows[0], sc->scene.name, q, fsum / SNAPSHOTS / area, jump, 0.15, 0);
     snprintf(q, sizeof q, "Laplace pressure: mean p within R / 2 (Pa) vs %ssigma / R",
              dim == 3 ? "2 " : "");
     row(&rows[1], sc->scene.name, q, psum / SNAPSHOTS, jump, 0.15, 0);
