@@ -725,13 +725,12 @@ static int hydrostatic_start(struct sph *s)
     }
     /* the walls under the water of the nearest column, at rho0 */
     const struct sph_boundary *B = &s->B;
-    if (q->wall_pressure != SPH_WALL_SOLVED)
-        B = &(const struct sph_boundary){0};
-    else if (sph_dfsph_reserve_walls(&s->dfsph, B->n)) {
+    const int nb = q->wall_pressure == SPH_WALL_SOLVED ? B->n : 0;
+    if (nb && sph_dfsph_reserve_walls(&s->dfsph, nb)) {
         free(col), free(top);
         return -1;
     }
-    for (int b = 0; b < B->n; b++) {
+    for (int b = 0; b < nb; b++) {
         long cx = lround(fmin(fmax((B->x[b] - lo[0]) / sp - 0.5, 0.0), (double)(nx - 1)));
         long cz = q->dim == 3
                       ? lround(fmin(fmax((B->z[b] - lo[1]) / sp - 0.5, 0.0), (double)(nz - 1)))
