@@ -165,7 +165,7 @@ test-plain: test-build
 # test-run/<build>/tests/<name>: run that program with its build's fluid.
 test-run/%:
 	@t0=$$(date +%s.%N); \
-	OMP_WAIT_POLICY=PASSIVE FLUID_BIN=$(firstword $(subst /, ,$*))/fluid ASAN_OPTIONS=detect_leaks=1 \
+	MAKEFLAGS= OMP_WAIT_POLICY=PASSIVE FLUID_BIN=$(firstword $(subst /, ,$*))/fluid ASAN_OPTIONS=detect_leaks=1 \
 	    LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0 $* 2>&1; rc=$$?; \
 	echo "== $* $$( [ $$rc -eq 0 ] && echo passed || echo FAILED ) in $$(awk "BEGIN { printf \"%.1f\", $$(date +%s.%N) - $$t0 }") s"; \
 	exit $$rc
