@@ -286,7 +286,6 @@ void boundary_free(struct sph_boundary *b)
     if (!b)
         return;
     free(b->x), free(b->y), free(b->z), free(b->psi), free(b->depth), free(b->friction);
-    free(b->rho_self);
     free(b->collider);
     free(b->cell_start);
     memset(b, 0, sizeof *b);
@@ -419,26 +418,6 @@ int boundary_build(struct sph_boundary *b, const struct collider *col, int ncol,
     b->cell_start[nc] = w;
     b->n = w;
     free(keep);
-    /* the walls' own density at each (the pressure boundaries of sph_dfsph.c) */
-    b->rho_self = fluid_alloc((size_t)(w > 0 ? w : 1), sizeof(double), "boundary particles");
-    if (!b->rho_self)
-        goto done;
-#pragma omp parallel for schedule(static)
-    for (int i = 0; i < w; i++) {
-        int c = grid_cell_of(g, b->x[i], b->y[i], b->z[i]);
-        int run[GRID_MAX_RUNS][2];
-        int nr = grid_runs(g, b->cell_start, c, run);
-        double sum = 0;
-        for (int r = 0; r < nr; r++)
-            for (int j = run[r][0]; j < run[r][1]; j++) {
-                double dx = grid_wrap(g, 0, b->x[i] - b->x[j]);
-                double dy = grid_wrap(g, 1, b->y[i] - b->y[j]);
-                double dz = dim == 3 ? grid_wrap(g, 2, b->z[i] - b->z[j]) : 0.0;
-                double r2 = dx * dx + dy * dy + dz * dz;
-                sum += b->psi[j] * (cubic ? kernel_cubic(k, r2) : kernel_poly6(k, r2));
-            }
-        b->rho_self[i] = sum;
-    }
     rc = 0;
 done:
     free(p.p), free(p.col), free(cell), free(fill), free(real), free(depth);

@@ -418,7 +418,6 @@ static const char *const color_names[] = {"speed", "pressure", "density", "none"
 static const char *const style_names[] = {"auto", "surface", "spheres", NULL};
 static const char *const proj_names[] = {"auto", "perspective", "orthographic", NULL};
 static const char *const boundary_names[] = {"particles", "implicit", NULL};
-static const char *const wall_pressure_names[] = {"akinci", "solved", NULL};
 static const char *const vtk_format_names[] = {"ascii", "binary", NULL};
 static const char *const solver_names[] = {"mueller", "dfsph", NULL};
 static const char *const block_shape_names[] = {"box", "ball", NULL};
@@ -525,11 +524,6 @@ static const struct key_def keys[] = {
     {"fluid", "boundary", T_ENUM, FL(boundary), "particles", 0, 0, 0, K_SPH, boundary_names, "",
      "walls: particles (Akinci boundary particles on every collider) | implicit (the seed's "
      "rho0 F(phi) correction)"},
-    {"fluid", "wall_pressure", T_ENUM, FL(wall_pressure), "akinci", 0, 0, 0, K_SPH,
-     wall_pressure_names, "",
-     "dfsph: akinci (the wall pushes with the fluid particle's own pressure) | solved (each "
-     "boundary particle gets a pressure of its own from the solve, Band et al. 2018: the first "
-     "row stands half a spacing off the wall)"},
     {"fluid", "background_pressure", T_NUM, FL(background_pressure), "0", 0, 1e12, 0, K_SPH, NULL,
      "Pa", "added to the equation of state (enclosed and periodic flows only)"},
     {"fluid", "xsph", T_NUM, FL(xsph), "0", 0, 1, 0, K_SPH, NULL, "",

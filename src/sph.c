@@ -516,11 +516,6 @@ int sph_neighbours_build(struct sph *s)
         if (boundary_build(&s->B, s->col, s->ncol, &s->grid, &s->kern, s->prm.spacing,
                            s->prm.rho0, s->prm.solver == SPH_DFSPH))
             return -1;
-        /* the walls' pressures start again, unless a checkpoint brought them */
-        if (s->dfsph.b_restored)
-            s->dfsph.b_restored = 0;
-        else
-            s->dfsph.bn = -1;
     }
     s->boundary_dirty = 0;
     return 0;
@@ -1578,14 +1573,6 @@ int sph_save(const struct sph *s, struct ckpt *c)
             ckpt_put(c, df->kappa, n * sizeof(double));
             ckpt_put(c, df->kappa_v, n * sizeof(double));
         }
-        if (s->prm.wall_pressure == SPH_WALL_SOLVED) { /* the walls' warm starts */
-            int nb = df->kb ? df->bn : 0;
-            CKPT_PUT(c, nb);
-            if (nb > 0) {
-                ckpt_put(c, df->kb, (size_t)nb * sizeof(double));
-                ckpt_put(c, df->kb_v, (size_t)nb * sizeof(double));
-            }
-        }
     }
     return c->bad ? -1 : 0;
 }
@@ -1638,19 +1625,6 @@ int sph_load(struct sph *s, struct ckpt *c)
                 return -1;
             ckpt_get(c, df->kappa, (size_t)n * sizeof(double));
             ckpt_get(c, df->kappa_v, (size_t)n * sizeof(double));
-        }
-        if (s->prm.wall_pressure == SPH_WALL_SOLVED) {
-            int nb = -1;
-            CKPT_GET(c, nb);
-            if (c->bad || nb < 0 || nb > SPH_MAX_PARTICLES)
-                return -1;
-            if (nb > 0) {
-                if (sph_dfsph_reserve_walls(df, nb))
-                    return -1;
-                ckpt_get(c, df->kb, (size_t)nb * sizeof(double));
-                ckpt_get(c, df->kb_v, (size_t)nb * sizeof(double));
-                df->b_restored = 1; /* the rebuild below keeps them */
-            }
         }
     }
     s->boundary_dirty = 1;

@@ -44,27 +44,6 @@
  * pressure of either sign: its solves are two-sided, by conjugate
  * gradients (solve_closed).
  *
- * Pressure boundaries (fluid.wall_pressure = solved; default akinci).  With
- * Akinci's wall term above, a wall pushes with the fluid particle's own
- * stiffness pr_i, where the fluid below would push with pr_i + pr_j ~ 2 pr_i:
- * the first row sinks towards the wall until its compression makes up the
- * rest (measured: 0.27 spacings off the floor instead of 0.5, 1.73 times
- * the hydrostatic pressure).  Solved, each boundary particle b with fluid
- * within reach gets a constraint of its own, rho_b = rho_self_b + sum_k m
- * W_bk <= rho0 (rho_self_b: the walls' own share, boundary.h), and so a
- * stiffness pr_b >= 0 from the same projected Jacobi sweeps, with
- *   a_i gains -sum_b pr_b m grad W_ib,   dt^k A(pr)_b = dt^k sum_k a_k . m grad_k W_kb,
- *   1 / alpha_b = sum_k |m grad W_bk|^2   (the wall does not move),
- * the force that constraint's gradient gives: the walls' pressures are
- * Lagrange multipliers as the fluid's are, so the pair forces stay
- * conservative (Band, Gissler, Peer and Teschner, "MLS pressure
- * extrapolation for the boundary handling in divergence-free SPH",
- * VRIPHYS 2018, solve for them the same way; mirroring p_b = p_i instead,
- * which is not a constraint force, pumped energy into a 2D column at rest:
- * 0.8 m/s within 3 s).  The divergence solve constrains the walls where
- * their fluid side is at least half filled; the first step starts them
- * hydrostatic, as the fluid.  The closed solve keeps Akinci's term.
- *
  * Kernels: the density and the solves use the cubic spline (kernels.h), the
  * solves its gradient: the velocity change then changes the density that
  * is summed at the next step, as the paper's derivation assumes.  Measured
@@ -150,16 +129,6 @@ void sph_dfsph_free(struct sph_dfsph *d)
     d->off = NULL;
     d->pcap = 0;
     d->cap = 0;
-    free(d->boff), free(d->bj), free(d->bstart), free(d->bq), free(d->bown), free(d->bg);
-    free(d->bw), free(d->kb), free(d->kb_v), free(d->rhob), free(d->srcb), free(d->apb);
-    free(d->alphab), free(d->bact);
-    d->bact = NULL;
-    d->boff = NULL;
-    d->bj = d->bstart = d->bq = d->bown = NULL;
-    d->bg = d->bw = NULL;
-    d->kb = d->kb_v = d->rhob = d->srcb = d->apb = d->alphab = NULL;
-    d->bpcap = 0;
-    d->bn = d->bcap = d->b_restored = 0;
 }
 
 int sph_dfsph_reserve(struct sph_dfsph *d, int n)
@@ -195,40 +164,7 @@ int sph_dfsph_reserve(struct sph_dfsph *d, int n)
     if (!o)
         return -1;
     d->off = o;
-    o = realloc(d->boff, ((size_t)cap + 1) * sizeof *o);
-    if (!o)
-        return -1;
-    d->boff = o;
     d->cap = cap;
-    return 0;
-}
-
-int sph_dfsph_reserve_walls(struct sph_dfsph *d, int nb)
-{
-    if (nb + 1 > d->bcap) {
-        int cap = nb + 1;
-        double **a[] = {&d->kb, &d->kb_v, &d->rhob, &d->srcb, &d->apb, &d->alphab};
-        for (int k = 0; k < 6; k++) {
-            double *p = realloc(*a[k], (size_t)cap * sizeof *p);
-            if (!p)
-                return -1;
-            *a[k] = p;
-        }
-        int *c = realloc(d->bstart, ((size_t)cap + 1) * sizeof *c);
-        if (!c)
-            return -1;
-        d->bstart = c;
-        unsigned char *u = realloc(d->bact, (size_t)cap);
-        if (!u)
-            return -1;
-        d->bact = u;
-        d->bcap = cap;
-    }
-    if (nb != d->bn) { /* a new set (bn = -1 after a rebuild): its pressures start at 0 */
-        memset(d->kb, 0, (size_t)(nb + 1) * sizeof *d->kb);
-        memset(d->kb_v, 0, (size_t)(nb + 1) * sizeof *d->kb_v);
-    }
-    d->bn = nb;
     return 0;
 }
 
@@ -245,41 +181,6 @@ static int build_pairs(struct sph *s)
     const double m = s->prm.mass, h2 = k->h2;
     int *cnt = d->cnt;
     if (pairs_reserve(s, d->off, &d->nj, &d->g, 3, &d->pcap))
-        return -1;
-    /* the boundary pairs (solved wall pressures): as many as the density
-     * pass counted */
-    const int walls = s->prm.wall_pressure == SPH_WALL_SOLVED;
-    size_t btotal = 0;
-    for (int i = 0; i < n; i++) {
-        d->boff[i] = btotal;
-        btotal += walls ? (size_t)P->bnb[i] : 0;
-    }
-    d->boff[n] = btotal;
-    if (btotal > d->bpcap) {
-        size_t cap = btotal + btotal / 4 + 1024;
-        int *a = realloc(d->bj, cap * sizeof *a);
-        if (!a)
-            return -1;
-        d->bj = a;
-        a = realloc(d->bq, cap * sizeof *a);
-        if (!a)
-            return -1;
-        d->bq = a;
-        a = realloc(d->bown, cap * sizeof *a);
-        if (!a)
-            return -1;
-        d->bown = a;
-        float *f = realloc(d->bg, 3 * cap * sizeof *f);
-        if (!f)
-            return -1;
-        d->bg = f;
-        f = realloc(d->bw, cap * sizeof *f);
-        if (!f)
-            return -1;
-        d->bw = f;
-        d->bpcap = cap;
-    }
-    if (walls && sph_dfsph_reserve_walls(d, s->B.n))
         return -1;
     int *nj = d->nj;
     float *gv = d->g;
@@ -313,7 +214,6 @@ static int build_pairs(struct sph *s)
             q++;
         }
         double bx = 0, by = 0, bz = 0;
-        size_t bq = d->boff[i], bqend = d->boff[i + 1];
         FOR_NBRS(b, jj, j)
         {
             double dx, dy, dz;
@@ -322,60 +222,14 @@ static int build_pairs(struct sph *s)
             double r2 = dx * dx + dy * dy + dz * dz;
             if (!(r2 < h2))
                 continue;
-            double go = grad_over_r(k, r2), gw = s->B.psi[j] * go;
+            double gw = s->B.psi[j] * grad_over_r(k, r2);
             bx += gw * dx, by += gw * dy, bz += gw * dz;
-            if (bq == bqend)
-                continue;
-            d->bj[bq] = j;
-            d->bown[bq] = i;
-            d->bg[3 * bq] = (float)(m * go * dx);
-            d->bg[3 * bq + 1] = (float)(m * go * dy);
-            d->bg[3 * bq + 2] = (float)(m * go * dz);
-            d->bw[bq] = (float)(m * kernel_cubic(k, r2));
-            bq++;
         }
-        for (; bq < bqend; bq++) /* (none: the density pass counted these) */
-            d->bj[bq] = -1, d->bown[bq] = i, d->bw[bq] = 0, d->bg[3 * bq] = d->bg[3 * bq + 1] =
-                                                       d->bg[3 * bq + 2] = 0;
         cnt[i] = (int)(q - d->off[i]);
         bs[3 * i] = bx, bs[3 * i + 1] = by, bs[3 * i + 2] = bz;
         sx += bx, sy += by, sz += bz;
         double D = sx * sx + sy * sy + sz * sz + s2;
         alpha[i] = D > 1e-30 ? 1.0 / D : 0.0;
-    }
-    /* each boundary particle's pairs, in fluid order (a counting sort: the
-     * sums over them do not depend on the threads) */
-    if (!walls)
-        return 0;
-    const int nb = s->B.n;
-    int *bstart = d->bstart;
-    memset(bstart, 0, ((size_t)nb + 1) * sizeof *bstart);
-    for (size_t q = 0; q < btotal; q++)
-        if (d->bj[q] >= 0)
-            bstart[d->bj[q] + 1]++;
-    for (int b = 0; b < nb; b++)
-        bstart[b + 1] += bstart[b];
-    int *fill = malloc(((size_t)nb + 1) * sizeof *fill);
-    if (!fill)
-        return -1;
-    memcpy(fill, bstart, (size_t)nb * sizeof *fill);
-    for (size_t q = 0; q < btotal; q++)
-        if (d->bj[q] >= 0)
-            d->bq[fill[d->bj[q]]++] = (int)q;
-    free(fill);
-    /* the walls' densities and diagonals: rho_b = its walls' own + sum_k m
-     * W_bk; 1 / alpha_b = sum_k |m grad W_bk|^2 (it does not move) */
-#pragma omp parallel for schedule(static)
-    for (int b = 0; b < nb; b++) {
-        double rho = s->B.rho_self[b], s2 = 0;
-        for (int e = bstart[b]; e < bstart[b + 1]; e++) {
-            const size_t q = (size_t)d->bq[e];
-            const float *gq = d->bg + 3 * q;
-            rho += d->bw[q];
-            s2 += (double)gq[0] * gq[0] + (double)gq[1] * gq[1] + (double)gq[2] * gq[2];
-        }
-        d->rhob[b] = rho;
-        d->alphab[b] = s2 > 1e-30 ? 1.0 / s2 : 0.0;
     }
     return 0;
 }
@@ -411,29 +265,11 @@ static void density_rate(struct sph *s, double *rate)
     pair_divergence(s, s->P.vx, s->P.vy, s->P.vz, 1, rate);
 }
 
-/* The same for the boundary particles (they do not move): out_b = sum_k
- * f_k . m grad_k W_kb over b's fluid pairs.  f = v: D rho_b / Dt. */
-static void wall_divergence(struct sph *s, const double *fx, const double *fy, const double *fz,
-                            size_t w, double *out)
-{
-    const struct sph_dfsph *d = &s->dfsph;
-    const int nb = s->B.n;
-#pragma omp parallel for schedule(static)
-    for (int b = 0; b < nb; b++) {
-        double r = 0;
-        for (int e = d->bstart[b]; e < d->bstart[b + 1]; e++) {
-            const size_t q = (size_t)d->bq[e], k = w * (size_t)d->bown[q];
-            r += fx[k] * d->bg[3 * q] + fy[k] * d->bg[3 * q + 1] + fz[k] * d->bg[3 * q + 2];
-        }
-        out[b] = r;
-    }
-}
-
 /* The pressure accelerations of the stiffnesses pr (p / rho^2) into d->a3
  * (x, y, z of each particle side by side: the divergence below gathers a
  * neighbour's three in one cache line, not three):
  *   a_i = -sum_j (pr_i + pr_j) g_ij - pr_i B_i. */
-static void pressure_accel(struct sph *s, const double *pr, const double *prb)
+static void pressure_accel(struct sph *s, const double *pr)
 {
     struct sph_dfsph *d = &s->dfsph;
     const int n = s->P.n;
@@ -447,10 +283,6 @@ static void pressure_accel(struct sph *s, const double *pr, const double *prb)
         for (size_t q = d->off[i], e = q + (size_t)d->cnt[i]; q < e; q++) {
             double kij = ki + pr[nj[q]];
             fx += kij * gv[3 * q], fy += kij * gv[3 * q + 1], fz += kij * gv[3 * q + 2];
-        }
-        for (size_t q = prb ? d->boff[i] : 0, e = prb ? d->boff[i + 1] : 0; q < e; q++) {
-            double kb = d->bj[q] >= 0 ? prb[d->bj[q]] : 0.0;
-            fx += kb * d->bg[3 * q], fy += kb * d->bg[3 * q + 1], fz += kb * d->bg[3 * q + 2];
         }
         a3[3 * i] = -fx, a3[3 * i + 1] = -fy, a3[3 * i + 2] = -fz;
     }
@@ -527,39 +359,13 @@ static int solve(struct sph *s, double dt, int divergence, double *final)
         else
             pr[i] = 0.5 * pr[i];
     }
-    /* the walls' own constraints (see "Pressure boundaries" at the top):
-     * the same sources and warm starts for the boundary particles that have
-     * fluid within reach; the others keep pr_b = 0 */
-    const int nb = s->prm.wall_pressure == SPH_WALL_SOLVED ? s->B.n : 0;
-    double *prb = divergence ? d->kb_v : d->kb, *srcb = d->srcb, *apb = d->apb;
-    int nact = 0;
-    if (nb) {
-        wall_divergence(s, P->vx, P->vy, P->vz, 1, srcb);
-        for (int b = 0; b < nb; b++) {
-            const double self = s->B.rho_self[b], filled = d->rhob[b] - self;
-            const int act = d->bstart[b + 1] > d->bstart[b] &&
-                            (!divergence || filled >= 0.5 * (rho0 - self));
-            double e = !act ? 0.0
-                       : divergence ? fmax(srcb[b], 0.0)
-                                    : d->rhob[b] + dt * srcb[b] - rho0;
-            srcb[b] = act ? -e : 0.0;
-            if (!act || (e <= 0 && (s->steps || divergence)))
-                prb[b] = 0.0;
-            else if (s->steps || divergence)
-                prb[b] *= 0.5;
-            d->bact[b] = (unsigned char)act;
-            nact += act;
-        }
-    }
     double err = 0;
     int it = 0;
     const int min_it = divergence ? 1 : 2;
     const double omega = d->omega;
     while (it < maxit) {
-        pressure_accel(s, pr, nb ? prb : NULL);
+        pressure_accel(s, pr);
         accel_divergence(s, ap);
-        if (nb)
-            wall_divergence(s, d->a3, d->a3 + 1, d->a3 + 2, 3, apb);
 #pragma omp parallel for schedule(static)
         for (int i = 0; i < n; i++) {
             /* residual: the compression left (< 0) or the expansion (> 0) */
@@ -572,26 +378,19 @@ static int solve(struct sph *s, double dt, int divergence, double *final)
             pr[i] = fmax(pr[i] - omega * r * d->alpha[i] / tk, 0.0);
             res[i] = fmax(-r, 0.0);
         }
-        double esum = 0;
-        for (int b = 0; b < nb; b++) {
-            if (!d->bact[b])
-                continue;
-            double r = srcb[b] - tk * apb[b];
-            prb[b] = fmax(prb[b] - omega * r * d->alphab[b] / tk, 0.0);
-            esum += fmax(-r, 0.0);
-        }
         /* summed in particle order, not by an OpenMP reduction: the
          * iteration count, and so the run, does not depend on the threads */
+        double esum = 0;
         for (int i = 0; i < n; i++)
             esum += res[i];
         it++;
-        err = n + nact ? esum / (n + nact) / rho0 : 0.0;
+        err = n ? esum / n / rho0 : 0.0;
         if (divergence)
             err *= dt;
         if (err <= eta && it >= min_it)
             break;
     }
-    pressure_accel(s, pr, nb ? prb : NULL);
+    pressure_accel(s, pr);
     apply_accel(s, dt);
     *final = err;
     return it;
@@ -633,7 +432,7 @@ static int solve_closed(struct sph *s, double dt, int divergence, double *final)
     }
     mean = n ? mean / n : 0.0;
     /* r = b - M pr with M = -dt^k A and b the compression less its mean */
-    pressure_accel(s, pr, NULL);
+    pressure_accel(s, pr);
     accel_divergence(s, ap);
     double err = 0, rz = 0;
     for (int i = 0; i < n; i++) {
@@ -646,7 +445,7 @@ static int solve_closed(struct sph *s, double dt, int divergence, double *final)
     err *= scale;
     int it = 0;
     while (it < maxit && err > eta) {
-        pressure_accel(s, p, NULL);
+        pressure_accel(s, p);
         accel_divergence(s, ap);
         /* sums in particle order: the run does not depend on the threads */
         double pmp = 0;
@@ -671,7 +470,7 @@ static int solve_closed(struct sph *s, double dt, int divergence, double *final)
         for (int i = 0; i < n; i++)
             p[i] = z[i] + beta * p[i];
     }
-    pressure_accel(s, pr, NULL);
+    pressure_accel(s, pr);
     apply_accel(s, dt);
     *final = err;
     return it;
@@ -722,21 +521,6 @@ static int hydrostatic_start(struct sph *s)
     for (int i = 0; i < n; i++) {
         double depth = top[col[i]] + 0.5 * sp - P->y[i];
         pr[i] = q->rho0 * -q->g[1] * depth / (P->rho[i] * P->rho[i]);
-    }
-    /* the walls under the water of the nearest column, at rho0 */
-    const struct sph_boundary *B = &s->B;
-    const int nb = q->wall_pressure == SPH_WALL_SOLVED ? B->n : 0;
-    if (nb && sph_dfsph_reserve_walls(&s->dfsph, nb)) {
-        free(col), free(top);
-        return -1;
-    }
-    for (int b = 0; b < nb; b++) {
-        long cx = lround(fmin(fmax((B->x[b] - lo[0]) / sp - 0.5, 0.0), (double)(nx - 1)));
-        long cz = q->dim == 3
-                      ? lround(fmin(fmax((B->z[b] - lo[1]) / sp - 0.5, 0.0), (double)(nz - 1)))
-                      : 0;
-        double depth = top[cz * nx + cx] + 0.5 * sp - B->y[b];
-        s->dfsph.kb[b] = depth > 0 ? -q->g[1] * depth / q->rho0 : 0.0;
     }
     free(col);
     free(top);

@@ -170,8 +170,6 @@ int sph_check_stability(struct sph *s, double dt, char *err, size_t cap);
 int sph_dfsph_step(struct sph *s, double dt, char *err, size_t cap);
 void sph_dfsph_free(struct sph_dfsph *d);
 int sph_dfsph_reserve(struct sph_dfsph *d, int n); /* room for n particles; -1 on OOM */
-/* room for nb boundary particles' pressures (zeroed unless bn == nb); -1 on OOM */
-int sph_dfsph_reserve_walls(struct sph_dfsph *d, int nb);
 
 /* Surface tension (sph_surface.c): adds sigma kappa n / rho to a; returns
  * the largest |a| after it.  Needs sph_surface_reserve for the particles. */

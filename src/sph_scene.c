@@ -120,7 +120,6 @@ void sph_params_from_scene(struct sph_params *p, const struct scene *sc)
     p->radius = 0.5 * f->particle_spacing;
     p->mass = sph_lattice_mass(p->dim, p->spacing, p->h, p->rho0, NULL);
     p->boundary = f->boundary;
-    p->wall_pressure = f->wall_pressure;
     p->solver = f->solver;
     p->max_density_error = f->max_density_error;
     p->max_divergence_error = f->max_divergence_error;

@@ -67,57 +67,6 @@ static void test_column_at_rest(void **state)
     sph_destroy(s);
 }
 
-/* The walls' pressure (fluid.wall_pressure).  With Akinci's term a wall
- * pushes with the fluid particle's own pressure, half what the fluid below
- * would, so the first row sinks towards the floor until its compression
- * makes up the rest (measured: 0.27 spacings off it on the verification
- * suite's 0.4 m column, 1.73 times hydrostatic pressure).  Solved, each
- * boundary particle carries a pressure of its own and the first row stays
- * on its lattice place, half a spacing off (measured 0.49-0.51).  The same
- * 0.2 m column settles for 1 s: the mean height of its lowest row, in
- * spacings, must be within 0.1 of 0.5 solved (0.1: a fifth of the half
- * spacing, well outside the spread of 0.02 measured) and below 0.4 with
- * Akinci's; the column is hydrostatic in the bulk within 5% and compressed
- * within twice the target either way (as test_column_at_rest). */
-static void test_wall_pressure_first_row(void **state)
-{
-    (void)state;
-    char text[sizeof column + 64];
-    const char *mode[] = {"akinci", "solved"};
-    double row[2];
-    for (int m = 0; m < 2; m++) {
-        const char *at = strstr(column, "[fluid]\n") + strlen("[fluid]\n");
-        snprintf(text, sizeof text, "%.*swall_pressure = %s\n%s", (int)(at - column), column,
-                 mode[m], at);
-        struct scene sc;
-        struct sph *s = scene_sim(text, &sc);
-        assert_int_equal(s->prm.wall_pressure, m);
-        char err[512];
-        assert_int_equal(sph_advance(s, 1.0, err, sizeof err), 0);
-        const struct sph_particles *P = &s->P;
-        const double sp = s->prm.spacing, rg = s->prm.rho0 * 9.81, h = s->prm.h;
-        double ysum = 0, comp = 0, pb = 0, ph = 0;
-        int ny = 0;
-        for (int i = 0; i < P->n; i++) {
-            comp += fmax(P->rho[i] - s->prm.rho0, 0) / s->prm.rho0 / P->n;
-            if (P->y[i] < sp && P->x[i] > 2 * h && P->x[i] < 0.2 - 2 * h)
-                ysum += P->y[i] / sp, ny++;
-            if (P->x[i] > 2 * h && P->x[i] < 0.2 - 2 * h && P->y[i] > h && P->y[i] < 0.2 - 2 * h)
-                pb += P->p[i], ph += rg * (0.2 - P->y[i]);
-        }
-        row[m] = ysum / ny;
-        print_message("    %s: lowest row at %.3f spacings (%d particles), compression %.2g, bulk "
-                      "pressure / hydrostatic %.4f\n",
-                      mode[m], row[m], ny, comp, pb / ph);
-        assert_true(ny >= 10);
-        assert_true(comp <= 2 * s->prm.max_density_error);
-        assert_double_equal(pb / ph, 1.0, 0.05);
-        sph_destroy(s);
-    }
-    assert_true(row[0] < 0.4);
-    assert_double_equal(row[1], 0.5, 0.1);
-}
-
 /* Frames land in equal steps: the steps up to a frame time share it evenly
  * (sph_advance), so the landing step is as long as the others.  Before, it
  * took what was left (a third to the whole of a step): the solve then
@@ -447,7 +396,6 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_column_at_rest),
-        cmocka_unit_test(test_wall_pressure_first_row),
         cmocka_unit_test(test_frames_land_in_equal_steps),
         cmocka_unit_test(test_momentum_conserved),
         cmocka_unit_test(test_unconverged_stops),

@@ -211,8 +211,8 @@ static void test_sigint(void **state)
 /* Run scene for 0.8 s into dir/ref; run it again into dir/cut with
  * checkpoints, SIGKILL it a few frames past the first one, resume it: the
  * time series and the final state must be bitwise those of the reference. */
-static void kill_resume_equal(const char *scene, const char *kernel, const char *walls,
-                              const char *dir, char *cut, size_t cutcap)
+static void kill_resume_equal(const char *scene, const char *kernel, const char *dir, char *cut,
+                              size_t cutcap)
 {
     char ref[300], log[300], probe[400];
     snprintf(ref, sizeof ref, "%s/ref", dir);
@@ -221,11 +221,11 @@ static void kill_resume_equal(const char *scene, const char *kernel, const char 
     const char *dur = "scene.duration=0.8";
     assert_int_equal(run_fluid(NULL, 0, "run", scene, "-o", ref, "--no-video", "--vtk",
                                "--quiet", "--set", dur, "--set", "fluid.particle_spacing=0.02",
-                               "--set", kernel, "--set", walls, NULL),
+                               "--set", kernel, NULL),
                      0);
     pid_t pid = spawn_fluid(log, "run", scene, "-o", cut, "--no-video", "--vtk", "--set", dur,
                             "--set", "output.checkpoint=0.05", "--set",
-                            "fluid.particle_spacing=0.02", "--set", kernel, "--set", walls, NULL);
+                            "fluid.particle_spacing=0.02", "--set", kernel, NULL);
     snprintf(probe, sizeof probe, "%s/checkpoint.fluid", cut);
     assert_true(wait_for(probe, pid));
     snprintf(probe, sizeof probe, "%s/vtk/particles_00006.vtu", cut);
@@ -254,15 +254,13 @@ static void kill_resume_equal(const char *scene, const char *kernel, const char 
 }
 
 /* DFSPH carries its warm start and dt scale in the checkpoint: without
- * them the resumed run would solve from another start.  Run with the
- * solved wall pressures, whose warm starts travel in it too. */
+ * them the resumed run would solve from another start. */
 static void test_kill_and_resume_dfsph(void **state)
 {
     (void)state;
     char dir[128], cut[300];
     temp_dir(dir, sizeof dir);
-    kill_resume_equal("dam_break_2d_dfsph", "fluid.kernel_radius=0.04",
-                      "fluid.wall_pressure=solved", dir, cut, sizeof cut);
+    kill_resume_equal("dam_break_2d_dfsph", "fluid.kernel_radius=0.04", dir, cut, sizeof cut);
     assert_summary(cut, "ok", NULL);
     /* the summary's solver means span the whole run, across the kill */
     const char *keys[] = {"\"density_iterations_mean\"", "\"divergence_iterations_mean\""};
@@ -291,8 +289,7 @@ static void test_kill_and_resume(void **state)
     temp_dir(dir, sizeof dir);
     snprintf(log, sizeof log, "%s/log", dir);
     const char *dur = "scene.duration=0.8";
-    kill_resume_equal("dam_break_2d", "fluid.kernel_radius=0.06", "fluid.wall_pressure=akinci",
-                      dir, cut, sizeof cut);
+    kill_resume_equal("dam_break_2d", "fluid.kernel_radius=0.06", dir, cut, sizeof cut);
     assert_summary(cut, "ok", NULL);
     snprintf(probe, sizeof probe, "%s/checkpoint.fluid", cut);
     assert_false(path_exists(probe)); /* finished: nothing left to resume */

@@ -31,8 +31,6 @@ struct sph_boundary {
     int n;
     double *x, *y, *z;  /* m, position (z = 0 in 2D); in cell order */
     double *psi;        /* kg, rho0 V_b: the fluid mass the particle stands for */
-    double *rho_self;   /* kg/m^3, sum_b' psi_b' W_bb' over the walls alone (with fluid
-                         * filling the rest of its support on the lattice: rho0) */
     double *depth;      /* m, below the surface of its collider (> 0) */
     double *friction;   /* its collider's friction (0 slip .. 1 no slip) */
     int *collider;      /* index of its collider */

@@ -75,7 +75,6 @@ struct scene_fluid {
     double artificial_viscosity; /* Monaghan alpha */
     double xsph;                 /* XSPH epsilon, 0 = off */
     int boundary;                /* enum sph_boundary_mode */
-    int wall_pressure;           /* enum sph_wall_pressure */
     int solver;                  /* enum sph_solver */
     double max_density_error;    /* dfsph, fraction */
     double max_divergence_error; /* dfsph, fraction */

@@ -55,8 +55,6 @@ struct sph_particles {
 enum sph_eos { EOS_GAS = 0, EOS_TAIT = 1 };
 enum sph_solver { SPH_MUELLER = 0, SPH_DFSPH = 1 };
 enum sph_boundary_mode { SPH_BOUNDARY_PARTICLES = 0, SPH_BOUNDARY_IMPLICIT = 1 };
-/* dfsph: the walls' pressure (sph_dfsph.c, "Pressure boundaries") */
-enum sph_wall_pressure { SPH_WALL_AKINCI = 0, SPH_WALL_SOLVED = 1 };
 /* auto: implicit where the explicit term's step, h^2 rho0 / (8 mu), is below
  * the step the pressure side takes (sph_viscosity.c) */
 enum sph_visc_method { SPH_VISC_AUTO = 0, SPH_VISC_EXPLICIT = 1, SPH_VISC_IMPLICIT = 2 };
@@ -83,7 +81,6 @@ struct sph_params {
     double radius;     /* m, contact radius of a particle (spacing / 2) */
     double mass;       /* kg, per particle: makes a full lattice have rho0 */
     int boundary;      /* enum sph_boundary_mode */
-    int wall_pressure; /* enum sph_wall_pressure (dfsph) */
     double p_background; /* Pa, added to the equation of state (0 = none) */
     int periodic[3];   /* axes that wrap */
     int solver;        /* enum sph_solver */
@@ -115,18 +112,6 @@ struct sph_dfsph {
     double *bsum;
     size_t pcap;
     int cap;
-    /* the walls' pressures (sph_dfsph.c, "Pressure boundaries"): particle
-     * i's boundary pairs boff[i] .. boff[i + 1] (bj: the boundary particle,
-     * bg: m grad_i W_ib, 3 floats, bw: m W_ib); each boundary particle's
-     * pairs, as indices into those, bq[bstart[b] .. bstart[b + 1]); per
-     * boundary particle its stiffnesses (the warm starts) and the solve's
-     * scratch, for bn particles */
-    size_t *boff, bpcap;
-    int *bj, *bstart, *bq, *bown;
-    float *bg, *bw;
-    double *kb, *kb_v, *rhob, *srcb, *apb, *alphab;
-    unsigned char *bact; /* the solve's: b has a constraint (fluid within reach) */
-    int bn, bcap, b_restored;
     int density_iterations, divergence_iterations; /* of the last step */
     double density_error, divergence_error;        /* final, of the last step */
     int unconverged_steps; /* consecutive steps that hit max_iterations */
