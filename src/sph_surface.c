@@ -64,8 +64,9 @@
  * sqrt(rho0 dx^3 / (2 pi sigma)) (Brackbill et al., eq. 60; sph_dt_limits).
  * kernel_radius must be 3 spacings: with 2 the band is one particle thick.
  * Measured (make verify, DFSPH): the pressure inside the drops within 6-10%
- * of the Laplace jump; the surface force per area 10-20% low (its one
- * step's noise).
+ * of the Laplace jump; the surface force per area 11-20% low, the same
+ * averaged over the last 20% of the run as in one step: a systematic
+ * shortfall of the unsmoothed force, not its noise.
  */
 #include <math.h>
 #include <stdlib.h>
