@@ -62,13 +62,14 @@ TEST_LIBS  = $(shell pkg-config --libs cmocka 2>/dev/null)
 LIB_SRC  := $(filter-out src/main.c,$(wildcard src/*.c))
 LIB_OBJ  := $(LIB_SRC:src/%.c=$(BUILD)/%.o)
 MAIN_OBJ := $(BUILD)/main.o
-TESTS    := $(patsubst tests/%.c,$(BUILD)/tests/%,$(filter tests/test_%.c,$(wildcard tests/*.c)))
+TEST_NAMES := $(patsubst tests/%.c,%,$(filter tests/test_%.c,$(wildcard tests/*.c)))
+TESTS    := $(addprefix $(BUILD)/tests/,$(TEST_NAMES))
 HDRS     := $(wildcard include/fluid/*.h)
 
 DEPS_STAMP := .deps-ok
 
 .SECONDARY:
-.PHONY: all deps run study test test-build test-plain test-san bench verify hdr-check format clean \
+.PHONY: all deps run study test test-build test-plain bench verify hdr-check format clean \
         install uninstall man fuzz
 all: $(BUILD)/fluid $(BUILD)/fluid.1
 
@@ -150,7 +151,7 @@ test: deps
 	@$(MAKE) --no-print-directory -j$(JOBS) test-build
 	@$(MAKE) --no-print-directory -j$(JOBS) $(SAN_TEST) test-build
 	@$(MAKE) --no-print-directory -j$(JOBS) -k -Otarget \
-	    $(patsubst build/%,test-run/build-san/%,$(TESTS)) $(addprefix test-run/,$(TESTS)) \
+	    $(addprefix test-run/build-san/tests/,$(TEST_NAMES)) $(addprefix test-run/,$(TESTS)) \
 	    || { echo "SOME TESTS FAILED"; exit 1; }
 	@echo "all tests passed (build, build-san)"
 
@@ -162,10 +163,11 @@ test-plain: test-build
 	    || { echo "SOME TESTS FAILED ($(BUILD))"; exit 1; }
 	@echo "all tests passed ($(BUILD))"
 
-# test-run/<build>/tests/<name>: run that program with its build's fluid.
+# test-run/<build>/tests/<name>: run that program with its build's fluid
+# (<build>/tests/<name> -> <build>/fluid).
 test-run/%:
 	@t0=$$(date +%s.%N); \
-	MAKEFLAGS= OMP_WAIT_POLICY=PASSIVE FLUID_BIN=$(firstword $(subst /, ,$*))/fluid ASAN_OPTIONS=detect_leaks=1 \
+	MAKEFLAGS= OMP_WAIT_POLICY=PASSIVE FLUID_BIN=$(dir $(patsubst %/,%,$(dir $*)))fluid ASAN_OPTIONS=detect_leaks=1 \
 	    LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0 $* 2>&1; rc=$$?; \
 	echo "== $* $$( [ $$rc -eq 0 ] && echo passed || echo FAILED ) in $$(awk "BEGIN { printf \"%.1f\", $$(date +%s.%N) - $$t0 }") s"; \
 	exit $$rc

@@ -147,7 +147,8 @@ static void rm_rf(const char *dir)
 
 /* The interrupted runs use dam_break_2d at twice its spacing (a quarter of
  * its particles): what they check does not depend on the resolution. */
-#define COARSE_2D "--set", "fluid.particle_spacing=0.02", "--set", "fluid.kernel_radius=0.06"
+#define COARSE_SPACING "fluid.particle_spacing=0.02"
+#define COARSE_2D "--set", COARSE_SPACING, "--set", "fluid.kernel_radius=0.06"
 
 /* Ctrl-C during a run: exit 130, the outputs so far, nothing temporary left,
  * no ffmpeg left running. */
@@ -220,12 +221,12 @@ static void kill_resume_equal(const char *scene, const char *kernel, const char 
     snprintf(log, sizeof log, "%s/log", dir);
     const char *dur = "scene.duration=0.8";
     assert_int_equal(run_fluid(NULL, 0, "run", scene, "-o", ref, "--no-video", "--vtk",
-                               "--quiet", "--set", dur, "--set", "fluid.particle_spacing=0.02",
+                               "--quiet", "--set", dur, "--set", COARSE_SPACING,
                                "--set", kernel, NULL),
                      0);
     pid_t pid = spawn_fluid(log, "run", scene, "-o", cut, "--no-video", "--vtk", "--set", dur,
                             "--set", "output.checkpoint=0.05", "--set",
-                            "fluid.particle_spacing=0.02", "--set", kernel, NULL);
+                            COARSE_SPACING, "--set", kernel, NULL);
     snprintf(probe, sizeof probe, "%s/checkpoint.fluid", cut);
     assert_true(wait_for(probe, pid));
     snprintf(probe, sizeof probe, "%s/vtk/particles_00006.vtu", cut);
