@@ -13,7 +13,9 @@
  *      the force pass of sph.c without its pressure terms), v* = v + dt a
  *      (implicit viscosity: then v* <- the solve of sph_viscosity.c)
  *   -> the constant-density solve: v* such that the density predicted at
- *      t + dt is rho0 (sec. 4.1, warm started)
+ *      t + dt is rho0 (sec. 4.1, warm started; a step that dt = auto
+ *      shortened for the solve's sake removes only its share of the
+ *      compression it starts with: compression_share)
  *   -> pairs about to come closer than SPH_DFSPH_CONTACT spacings stop
  *      approaching (a free surface has no pressure to keep them apart)
  *   -> x += dt v.
@@ -309,6 +311,20 @@ static void apply_accel(struct sph *s, double dt)
     }
 }
 
+/* The share of the compression a step starts with that its density solve
+ * removes.  All of it, as the paper has it, but for a step that dt = auto
+ * shortened because the solve did not converge (dt_scale < 1): that one
+ * removes the share it would have removed over the full step, dt_scale.
+ * The solve turns a compression e into the velocity e h / dt that removes
+ * it within the step, so halving dt doubled that kick: in a tall tank (a
+ * 0.6 m column at 6 mm or 4 mm) the floor row, 5-8% compressed against the
+ * wall, got kicks growing with every halving, and the run blew up within
+ * 0.1-0.3 s.  A step at the full dt is unchanged. */
+static double compression_share(const struct sph *s)
+{
+    return isnan(s->prm.dt_fixed) ? fmin(1.0, s->dfsph.dt_scale) : 1.0;
+}
+
 /* One solve (see the top): the stiffnesses pr_i >= 0 such that the pressure
  * accelerations, applied for dt, remove the predicted compression (density
  * solve) or the compressing part of the divergence (divergence solve).
@@ -331,6 +347,7 @@ static int solve(struct sph *s, double dt, int divergence, double *final)
     /* fewer neighbours than this (fluid plus the walls' share): spray, the
      * free surface's edge; the divergence solve leaves them alone */
     const double sparse = 0.5 * s->lattice_neighbours;
+    const double share = compression_share(s);
     density_rate(s, src);
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < n; i++) {
@@ -339,7 +356,8 @@ static int solve(struct sph *s, double dt, int divergence, double *final)
             e = sph_support(s, i) < sparse ? 0.0 : fmax(src[i], 0.0);
             src[i] = -e;
         } else {
-            e = P->rho[i] + dt * src[i] - rho0;
+            /* (1 - share) = 0 at the full dt: the same numbers as before */
+            e = P->rho[i] + dt * src[i] - rho0 - (1.0 - share) * (P->rho[i] - rho0);
             src[i] = -e;
         }
         /* warm start (sec. 4.3): half the last step's stiffness where the
@@ -424,10 +442,12 @@ static int solve_closed(struct sph *s, double dt, int divergence, double *final)
     double *pr = divergence ? d->kappa_v : d->kappa, *r = d->src, *ap = d->ap;
     double *p = d->dir, *z = d->res;
     const double *alpha = d->alpha;
+    const double share = compression_share(s);
     density_rate(s, r);
     double mean = 0;
     for (int i = 0; i < n; i++) {
-        r[i] = divergence ? r[i] : s->P.rho[i] + dt * r[i] - rho0;
+        r[i] = divergence ? r[i]
+                          : s->P.rho[i] + dt * r[i] - rho0 - (1.0 - share) * (s->P.rho[i] - rho0);
         mean += r[i];
     }
     mean = n ? mean / n : 0.0;

@@ -392,6 +392,123 @@ static void test_contact_keeps_pairs_apart(void **state)
     sph_destroy(s);
 }
 
+
+/* The mean compression (rho - rho0) / rho0 of the particles two kernel
+ * radii inside the block [0.05, 0.25]^2 of test_shortened_step_share. */
+static double inner_compression(const struct sph *s)
+{
+    double sum = 0, h = s->prm.h;
+    int n = 0;
+    for (int i = 0; i < s->P.n; i++) {
+        double x = s->P.x[i], y = s->P.y[i];
+        if (x < 0.05 + 2 * h || x > 0.25 - 2 * h || y < 0.05 + 2 * h || y > 0.25 - 2 * h)
+            continue;
+        sum += (s->P.rho[i] - s->prm.rho0) / s->prm.rho0;
+        n++;
+    }
+    assert_true(n > 50);
+    return sum / n;
+}
+
+/* A step that dt = auto shortened because the solve did not converge
+ * (dfsph.dt_scale < 1) removes that share of the compression it starts
+ * with, not all of it (compression_share in sph_dfsph.c).  A block of 20 x
+ * 20 particles without gravity or walls, squeezed to 0.99 of its spacing (2%
+ * compressed inside), takes one step of 2 ms: at dt_scale = 1 the solve
+ * removes the compression (the summed density after the step keeps less
+ * than a fifth of it: the solve's target is the predicted density, the
+ * summed one differs by the step's second-order position error), at 1/2 it
+ * keeps half (0.35-0.65: the same second-order error).  Before, a halved
+ * step removed all of it in half the time, with twice the velocity: a 0.6 m
+ * tank at 6 mm blew up within 0.11 s (test_tall_tank_survives). */
+static void test_shortened_step_share(void **state)
+{
+    (void)state;
+    const char text[] =
+        "[scene]\nname = squeeze\nkind = sph\ndim = 2\nduration = 1\ngravity = 0 0\n"
+        "[domain]\nmin = -0.2 -0.2\nmax = 0.5 0.5\n"
+        "[fluid]\nsolver = dfsph\nparticle_spacing = 0.01\nkernel_radius = 0.02\n"
+        "viscosity = 0.001\nartificial_viscosity = 0\n"
+        "[block]\nmin = 0.05 0.05\nmax = 0.25 0.25\n";
+    const double shares[] = {1.0, 0.5}, lo[] = {-0.2, 0.35}, hi[] = {0.2, 0.65};
+    for (int k = 0; k < 2; k++) {
+        struct scene sc;
+        struct sph *s = scene_sim(text, &sc);
+        for (int i = 0; i < s->P.n; i++) {
+            s->P.x[i] = 0.15 + 0.99 * (s->P.x[i] - 0.15);
+            s->P.y[i] = 0.15 + 0.99 * (s->P.y[i] - 0.15);
+        }
+        s->dfsph.dt_scale = shares[k];
+        char err[512];
+        assert_int_equal(sph_step(s, 2e-3, err, sizeof err), 0);
+        double before = inner_compression(s); /* the densities step 1 started from */
+        int iterations = s->dfsph.density_iterations;
+        /* a step of 1 ns that removes none of its compression (share 0: all
+         * of it in 1 ns would be a kick of 20 km/s): its density pass sums
+         * the densities where step 1 left the particles, and it moves them
+         * by nothing */
+        s->dfsph.dt_scale = 0;
+        assert_int_equal(sph_step(s, 1e-9, err, sizeof err), 0);
+        double after = inner_compression(s);
+        print_message("    dt_scale %.2f: compression %.4f -> %.4f (kept %.3f), %d iterations\n",
+                      shares[k], before, after, after / before, iterations);
+        assert_true(before > 0.015);
+        assert_true(after / before > lo[k] && after / before < hi[k]);
+        sph_destroy(s);
+    }
+}
+
+
+/* The tower's tank of sph_water_tower_2d (a 0.6 m column, orifice shut) at
+ * 6 mm with solver = dfsph and the scene's own viscosities: the solve hits
+ * max_iterations every few steps while the column settles, and each time
+ * dt = auto halves the next step.  Before compression_share, each halving
+ * doubled the kick that removed the floor row's compression and the run
+ * blew up at t = 0.085 s (a particle at 68 m/s).  Now it settles: over
+ * five frames (0.17 s) no particle moves faster than a fall through the whole column,
+ * sqrt(2 g H) = 3.4 m/s (measured 0.96), and the kinetic energy stays under
+ * 5% of the column's potential energy rho g H^2 W / 2 = 530 J/m (measured 2.0). */
+static void test_tall_tank_survives(void **state)
+{
+    (void)state;
+    const char text[] =
+        "[scene]\nname = tall\nkind = sph\ndim = 2\nduration = 0.2\ngravity = 0 -9.81\n"
+        "[fluid]\nsolver = dfsph\nparticle_spacing = 0.006\nkernel_radius = 0.012\n"
+        "viscosity = 0.05\nartificial_viscosity = 0.05\n"
+        "[tank]\nopen_at = 0.5\n"
+        "[block]\nmin = 0 0.5\nmax = 0.3 1.1\n"
+        "[collider]\nshape = tank\nmin = 0 0.5\nmax = 0.3 1.3\norifice_diameter = 0.04\n"
+        "orifice_height = 0.05\norifice_wall = +x\n"
+        "[domain]\nmin = -0.1 -0.1\nmax = 0.5 1.4\n";
+    struct scene sc;
+    struct sph *s = scene_sim(text, &sc);
+    const double H = 0.6, g = 9.81, pe = s->prm.rho0 * g * H * H * 0.3 / 2;
+    char err[512];
+    double vmax = 0, kemax = 0;
+    int halved = 0;
+    for (int k = 1; k <= 5; k++) { /* the frames of the scene's film (30 fps) */
+        int rc = sph_advance(s, k / 30.0, err, sizeof err);
+        if (rc)
+            print_error("%s\n", err);
+        assert_int_equal(rc, 0);
+        double ke = 0;
+        for (int i = 0; i < s->P.n; i++) {
+            double v2 = s->P.vx[i] * s->P.vx[i] + s->P.vy[i] * s->P.vy[i];
+            ke += 0.5 * s->prm.mass * v2;
+            vmax = fmax(vmax, sqrt(v2));
+        }
+        kemax = fmax(kemax, ke);
+        halved += s->dfsph.dt_scale < 1;
+    }
+    print_message("    fastest %.3g m/s, kinetic energy at most %.3g J/m (%.2f%% of %.0f), "
+                  "dt shortened at %d of 5 frames\n",
+                  vmax, kemax, 100 * kemax / pe, pe, halved);
+    assert_true(halved > 0); /* the case exercises the shortened steps */
+    assert_true(vmax < sqrt(2 * g * H));
+    assert_true(kemax < 0.05 * pe);
+    sph_destroy(s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -404,6 +521,8 @@ int main(void)
         cmocka_unit_test(test_jacobi_bound),
         cmocka_unit_test(test_wide_kernel_column),
         cmocka_unit_test(test_contact_keeps_pairs_apart),
+        cmocka_unit_test(test_shortened_step_share),
+        cmocka_unit_test(test_tall_tank_survives),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

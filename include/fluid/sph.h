@@ -116,7 +116,8 @@ struct sph_dfsph {
     double density_error, divergence_error;        /* final, of the last step */
     int unconverged_steps; /* consecutive steps that hit max_iterations */
     double omega;          /* the Jacobi sweeps' relaxation (sph_dfsph_omega) */
-    double dt_scale;       /* dt = auto: the CFL step times this (halved when unconverged) */
+    double dt_scale;       /* dt = auto: the CFL step times this (halved when unconverged;
+                              also the share of its compression a step removes) */
 };
 
 /* The implicit viscosity solve (sph_viscosity.c, Weiler et al. 2018): its
