@@ -531,7 +531,9 @@ static const struct key_def keys[] = {
     {"fluid", "dt", T_NUM, FL(dt), "auto", 0, 10, F_AUTO | F_LO_OPEN, K_SPH, NULL, "s",
      "time step; auto = from the CFL, force and viscous limits"},
     {"fluid", "cfl", T_NUM, FL(cfl), "0.4", 0, 1, F_LO_OPEN, K_SPH, NULL, "",
-     "lambda in dt <= lambda h / (c + v_max) (dfsph: lambda h / v_max, at most 5 ms)"},
+     "lambda in dt <= lambda h / (c + v_max) (dfsph: lambda spacing / v_max, at most 0.08 "
+     "sqrt(spacing / g), times sqrt(50 spacing / depth) for a fluid deeper than 50 spacings, "
+     "and 5 ms)"},
     {"fluid", "max_speed", T_NUM, FL(max_speed), "auto", 0, 1e6, F_AUTO | F_LO_OPEN, K_SPH, NULL,
      "m/s", "speed that counts as unstable; auto = c + 2 sqrt(2 g L) + 2 |v0|"},
 

@@ -1280,6 +1280,55 @@ double sph_dfsph_dt_max(const struct sph_params *q)
     return fmin(t, SPH_DFSPH_DT_MAX);
 }
 
+double sph_fluid_depth(const struct sph *s)
+{
+    const struct sph_particles *P = &s->P;
+    const struct sph_params *q = &s->prm;
+    const int n = P->n, dim = q->dim;
+    if (!(q->g[1] < 0) || q->g[0] != 0 || q->g[2] != 0 || n == 0 || s->grid.periodic[1])
+        return 0.0;
+    double lo[2] = {HUGE_VAL, HUGE_VAL}, hi[2] = {-HUGE_VAL, -HUGE_VAL};
+    for (int i = 0; i < n; i++) {
+        lo[0] = fmin(lo[0], P->x[i]), hi[0] = fmax(hi[0], P->x[i]);
+        if (dim == 3)
+            lo[1] = fmin(lo[1], P->z[i]), hi[1] = fmax(hi[1], P->z[i]);
+    }
+    const double sp = q->spacing;
+    const double nxd = floor((hi[0] - lo[0]) / sp) + 1,
+                 nzd = dim == 3 ? floor((hi[1] - lo[1]) / sp) + 1 : 1;
+    if (!(nxd * nzd <= 1e7))
+        return 0.0; /* a sparse cloud, or not finite: no column to speak of */
+    const long nx = (long)nxd, nc = nx * (long)nzd;
+    double *top = malloc(2 * (size_t)nc * sizeof *top);
+    if (!top)
+        return 0.0;
+    double *bottom = top + nc;
+    for (long c = 0; c < nc; c++)
+        top[c] = -HUGE_VAL, bottom[c] = HUGE_VAL;
+    for (int i = 0; i < n; i++) {
+        long cx = (long)((P->x[i] - lo[0]) / sp), cz = dim == 3 ? (long)((P->z[i] - lo[1]) / sp) : 0;
+        long c = cz * nx + (cx < nx ? cx : nx - 1);
+        top[c] = fmax(top[c], P->y[i]);
+        bottom[c] = fmin(bottom[c], P->y[i]);
+    }
+    double depth = 0;
+    for (long c = 0; c < nc; c++)
+        if (top[c] >= bottom[c])
+            depth = fmax(depth, top[c] - bottom[c] + sp);
+    free(top);
+    return depth;
+}
+
+double sph_dfsph_dt_cap(const struct sph *s)
+{
+    const struct sph_params *q = &s->prm;
+    double cap = sph_dfsph_dt_max(q), D = sph_fluid_depth(s);
+    double g = sqrt(q->g[0] * q->g[0] + q->g[1] * q->g[1] + q->g[2] * q->g[2]);
+    if (D > SPH_DFSPH_DT_DEPTH * q->spacing) /* sqrt(D0 / D) times the cap above D0 */
+        cap = fmin(cap, SPH_DFSPH_DT_GRAVITY * sqrt(SPH_DFSPH_DT_DEPTH) * q->spacing / sqrt(g * D));
+    return cap;
+}
+
 double sph_dt_limits(const struct sph *s, double *cfl_limit, double *force_limit,
                      double *visc_limit)
 {
@@ -1287,8 +1336,8 @@ double sph_dt_limits(const struct sph *s, double *cfl_limit, double *force_limit
     double h = q->h;
     if (q->solver == SPH_DFSPH) /* incompressible: the particle speed, capped */
         *cfl_limit = s->dfsph.dt_scale *
-                     fmin(sph_dfsph_dt_max(q), s->v_max > 0 ? q->cfl * q->spacing / s->v_max
-                                                            : HUGE_VAL);
+                     fmin(sph_dfsph_dt_cap(s), s->v_max > 0 ? q->cfl * q->spacing / s->v_max
+                                                           : HUGE_VAL);
     else
         *cfl_limit = q->cfl * h / (q->c + s->v_max);
     *force_limit = s->a_max > 0 ? 0.25 * sqrt(h / s->a_max) : HUGE_VAL;

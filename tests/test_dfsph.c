@@ -460,21 +460,25 @@ static void test_shortened_step_share(void **state)
 
 
 /* The tower's tank of sph_water_tower_2d (a 0.6 m column, orifice shut) at
- * 6 mm with solver = dfsph and the scene's own viscosities: the solve hits
- * max_iterations every few steps while the column settles, and each time
- * dt = auto halves the next step.  Before compression_share, each halving
- * doubled the kick that removed the floor row's compression and the run
- * blew up at t = 0.085 s (a particle at 68 m/s).  Now it settles: over
- * five frames (0.17 s) no particle moves faster than a fall through the whole column,
- * sqrt(2 g H) = 3.4 m/s (measured 0.96), and the kinetic energy stays under
- * 5% of the column's potential energy rho g H^2 W / 2 = 530 J/m (measured 2.0). */
+ * 6 mm with solver = dfsph, the scene's own viscosities and max_iterations =
+ * 100 (SPlisHSPlasH's): the solve ends unconverged every few steps while
+ * the column settles, and each time dt = auto halves the next steps.
+ * Before compression_share, each halving doubled the kick that removed the
+ * floor row's compression, the next solve could not converge either, and
+ * the run stopped at t = 0.017 s (five unconverged steps in a row; with
+ * the default 300 iterations and before SPH_DFSPH_DT_DEPTH it blew up at
+ * 0.085 s, a particle at 68 m/s).  Now it settles: over five frames (0.17
+ * s) no particle moves faster than a fall through the whole column,
+ * sqrt(2 g H) = 3.4 m/s (measured 0.87), and the kinetic energy stays under
+ * 5% of the column's potential energy rho g H^2 W / 2 = 530 J/m (measured
+ * 0.63). */
 static void test_tall_tank_survives(void **state)
 {
     (void)state;
     const char text[] =
         "[scene]\nname = tall\nkind = sph\ndim = 2\nduration = 0.2\ngravity = 0 -9.81\n"
         "[fluid]\nsolver = dfsph\nparticle_spacing = 0.006\nkernel_radius = 0.012\n"
-        "viscosity = 0.05\nartificial_viscosity = 0.05\n"
+        "viscosity = 0.05\nartificial_viscosity = 0.05\nmax_iterations = 100\n"
         "[tank]\nopen_at = 0.5\n"
         "[block]\nmin = 0 0.5\nmax = 0.3 1.1\n"
         "[collider]\nshape = tank\nmin = 0 0.5\nmax = 0.3 1.3\norifice_diameter = 0.04\n"
@@ -509,6 +513,46 @@ static void test_tall_tank_survives(void **state)
     sph_destroy(s);
 }
 
+
+/* dt = auto's cap for a deep fluid (SPH_DFSPH_DT_DEPTH): a column 0.6 m
+ * deep at 4 mm (150 spacings) steps at most 0.08 sqrt(50) s / sqrt(g D) =
+ * 0.933 ms instead of 0.08 sqrt(s / g) = 1.615 ms (the tower's tank there
+ * blew up at the latter and settles at 0.92 ms); one 0.12 m deep (30
+ * spacings) keeps 1.615 ms, and so does any fluid whose gravity is not
+ * along -y (its depth is 0). */
+static void test_depth_cap(void **state)
+{
+    (void)state;
+    const double tall[] = {0.6, 0.12};
+    for (int k = 0; k < 3; k++) {
+        char text[1024];
+        snprintf(text, sizeof text,
+                 "[scene]\nname = deep\nkind = sph\ndim = 2\nduration = 1\ngravity = %s\n"
+                 "[fluid]\nsolver = dfsph\nparticle_spacing = 0.004\nkernel_radius = 0.008\n"
+                 "[block]\nmin = 0 0\nmax = 0.08 %g\n"
+                 "[collider]\nshape = box\ninside = true\nmin = 0 0\nmax = 0.08 0.8\n",
+                 k < 2 ? "0 -9.81" : "9.81 0", tall[k % 2]);
+        struct scene sc;
+        struct sph *s = scene_sim(text, &sc);
+        const double sp = 0.004, g = 9.81, D = sph_fluid_depth(s);
+        const double plain = sph_dfsph_dt_max(&s->prm), cap = sph_dfsph_dt_cap(s);
+        double cl, fl, vl;
+        sph_dt_limits(s, &cl, &fl, &vl);
+        print_message("    gravity %s, %.2f m: depth %.4f m, cap %.4g s (plain %.4g s)\n",
+                      k < 2 ? "-y" : "+x", tall[k % 2], D, cap, plain);
+        assert_double_equal(plain, 0.08 * sqrt(sp / g), 1e-15);
+        if (k == 0) {
+            assert_double_equal(D, 0.6, 1e-9);
+            assert_double_equal(cap, 0.08 * sqrt(50.0) * sp / sqrt(g * D), 1e-15);
+        } else {
+            assert_double_equal(D, k == 1 ? 0.12 : 0.0, 1e-9);
+            assert_true(cap == plain);
+        }
+        assert_true(cl == cap); /* at rest: the cap is the step */
+        sph_destroy(s);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -523,6 +567,7 @@ int main(void)
         cmocka_unit_test(test_contact_keeps_pairs_apart),
         cmocka_unit_test(test_shortened_step_share),
         cmocka_unit_test(test_tall_tank_survives),
+        cmocka_unit_test(test_depth_cap),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

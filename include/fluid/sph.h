@@ -169,6 +169,15 @@ struct sph_surface {
  * gravity cap, 2.6 ms at 1 cm, keeps a still column near 50. */
 #define SPH_DFSPH_DT_GRAVITY 0.08
 #define SPH_DFSPH_DT_MAX 0.005
+/* ... and, for a fluid deeper than SPH_DFSPH_DT_DEPTH spacings (D, its
+ * deepest column: sph_fluid_depth), at that cap times sqrt(DEPTH spacing /
+ * D), i.e. SPH_DFSPH_DT_GRAVITY sqrt(DEPTH) spacing / sqrt(g D): the
+ * sweeps the halved warm start needs grow as dt^2 g D / spacing^2 (the
+ * pressure of a column D deep, rebuilt a kernel radius a sweep), and a 0.6
+ * m tank at 4 mm (150 spacings) blew up at 1.6 ms and settles at 0.92 and
+ * 1.1 ms.  Columns up to DEPTH spacings (the 0.4 m tanks of make verify at
+ * 1 cm: 40) keep the cap above. */
+#define SPH_DFSPH_DT_DEPTH 50.0
 /* dfsph: this many consecutive unconverged steps stop the run */
 #define SPH_DFSPH_UNCONVERGED_STEPS 5
 #define SPH_MAX_SINKS 8
@@ -304,8 +313,14 @@ double sph_dt_limits(const struct sph *s, double *cfl_limit, double *force_limit
 /* One step of dt.  0 ok; -1 unstable (err names time, step, particle,
  * quantity and a hint); -2 out of memory. */
 int sph_step(struct sph *s, double dt, char *err, size_t cap);
-/* dfsph: the largest step dt = auto takes (see SPH_DFSPH_DT_GRAVITY). */
+/* dfsph: the largest step dt = auto takes at any depth (see
+ * SPH_DFSPH_DT_GRAVITY), and for the fluid as it is (SPH_DFSPH_DT_DEPTH). */
 double sph_dfsph_dt_max(const struct sph_params *q);
+double sph_dfsph_dt_cap(const struct sph *s);
+/* The deepest column of fluid along gravity (the highest particle of a
+ * column one spacing wide, along x and z, above its lowest, plus a
+ * spacing), in m; 0 unless gravity points along -y and y does not wrap. */
+double sph_fluid_depth(const struct sph *s);
 /* Steps (adaptive or fixed dt) until t reaches t_end exactly; 0 ok,
  * SPH_STOPPED when should_stop asked, < 0 as sph_step. */
 int sph_advance(struct sph *s, double t_end, char *err, size_t cap);
