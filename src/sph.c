@@ -1294,20 +1294,25 @@ double sph_fluid_depth(const struct sph *s)
             lo[1] = fmin(lo[1], P->z[i]), hi[1] = fmax(hi[1], P->z[i]);
     }
     const double sp = q->spacing;
-    const double nxd = floor((hi[0] - lo[0]) / sp) + 1,
-                 nzd = dim == 3 ? floor((hi[1] - lo[1]) / sp) + 1 : 1;
-    if (!(nxd * nzd <= 1e7))
-        return 0.0; /* a sparse cloud, or not finite: no column to speak of */
-    const long nx = (long)nxd, nc = nx * (long)nzd;
+    if (!(hi[0] - lo[0] < HUGE_VAL) || !(hi[1] - lo[1] < HUGE_VAL))
+        return 0.0; /* not finite: the stability check says so */
+    /* columns a spacing wide, or wider over a wide spread (at most 1024 a
+     * side: a wider column can only report more depth) */
+    const double wx = fmax(sp, (hi[0] - lo[0]) / 1024), wz = fmax(sp, (hi[1] - lo[1]) / 1024);
+    const long nx = (long)floor((hi[0] - lo[0]) / wx) + 1,
+               nc = nx * (dim == 3 ? (long)floor((hi[1] - lo[1]) / wz) + 1 : 1);
     double *top = malloc(2 * (size_t)nc * sizeof *top);
     if (!top)
         return 0.0;
     double *bottom = top + nc;
     for (long c = 0; c < nc; c++)
         top[c] = -HUGE_VAL, bottom[c] = HUGE_VAL;
+    const long nz = nc / nx;
     for (int i = 0; i < n; i++) {
-        long cx = (long)((P->x[i] - lo[0]) / sp), cz = dim == 3 ? (long)((P->z[i] - lo[1]) / sp) : 0;
-        long c = cz * nx + (cx < nx ? cx : nx - 1);
+        double fx = (P->x[i] - lo[0]) / wx, fz = dim == 3 ? (P->z[i] - lo[1]) / wz : 0.0;
+        if (!(fx >= 0 && fx < (double)nx && fz >= 0 && fz < (double)nz))
+            continue; /* not finite (the stability check reports it) */
+        long c = (long)fz * nx + (long)fx;
         top[c] = fmax(top[c], P->y[i]);
         bottom[c] = fmin(bottom[c], P->y[i]);
     }
