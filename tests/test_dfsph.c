@@ -465,7 +465,7 @@ static void test_shortened_step_share(void **state)
  * the column settles, and each time dt = auto halves the next steps.
  * Before compression_share, each halving doubled the kick that removed the
  * floor row's compression, the next solve could not converge either, and
- * the run stopped at t = 0.017 s (five unconverged steps in a row; with
+ * the run stopped at t = 0.017-0.019 s (five unconverged steps in a row; with
  * the default 300 iterations and before SPH_DFSPH_DT_DEPTH it blew up at
  * 0.085 s, a particle at 68 m/s).  Now it settles: over five frames (0.17
  * s) no particle moves faster than a fall through the whole column,
