@@ -309,6 +309,13 @@ static void *sph_scene_create(const struct scene *sc, const struct run_options *
                 "s, force %.3g s, viscous %.3g s; dt = %s\n",
                 ss->s->P.n, p->h, p->mass, p->c, cl, fl, vl,
                 isnan(p->dt_fixed) ? "auto" : "fixed");
+        double D = p->solver == SPH_DFSPH && isnan(p->dt_fixed) ? sph_fluid_depth(ss->s) : 0.0;
+        if (D > SPH_DFSPH_DT_DEPTH * p->spacing)
+            fprintf(stderr,
+                    "fluid: the fluid is %.3g m deep (%.0f spacings): dt = auto takes at most "
+                    "%.3g s (%.3g s at %g spacings or less)\n",
+                    D, D / p->spacing, sph_dfsph_dt_cap(ss->s), sph_dfsph_dt_max(p),
+                    SPH_DFSPH_DT_DEPTH);
     }
     if (!isnan(p->dt_fixed) && p->dt_fixed > fmin(cl, fmin(fl, vl)))
         fprintf(stderr, "fluid: warning: the fixed dt = %g s exceeds the %s limit %.3g s\n",
