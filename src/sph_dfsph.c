@@ -316,10 +316,11 @@ static void apply_accel(struct sph *s, double dt)
  * shortened because the solve did not converge (dt_scale < 1): that one
  * removes the share it would have removed over the full step, dt_scale.
  * The solve turns a compression e into the velocity e h / dt that removes
- * it within the step, so halving dt doubled that kick: in a tall tank (a
- * 0.6 m column at 6 mm or 4 mm) the floor row, 5-8% compressed against the
- * wall, got kicks growing with every halving, and the run blew up within
- * 0.1-0.3 s.  A step at the full dt is unchanged. */
+ * it within the step, so halving dt doubled that kick: in the tower's 0.6 m
+ * tank at 6 mm with its own viscosities the floor row, compressed against
+ * the wall, got kicks growing with every halving, and the run blew up at
+ * 0.11 s (max_iterations = 300, before SPH_DFSPH_DT_DEPTH) or stopped
+ * unconverged at 0.019 s (100).  A step at the full dt is unchanged. */
 static double compression_share(const struct sph *s)
 {
     return isnan(s->prm.dt_fixed) ? fmin(1.0, s->dfsph.dt_scale) : 1.0;
