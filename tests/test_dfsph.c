@@ -519,7 +519,8 @@ static void test_tall_tank_survives(void **state)
  * 0.933 ms instead of 0.08 sqrt(s / g) = 1.615 ms (the tower's tank there
  * blew up at the latter and settles at 0.92 ms); one 0.12 m deep (30
  * spacings) keeps 1.615 ms, and so does any fluid whose gravity is not
- * along -y (its depth is 0). */
+ * along -y (its depth is 0).  The depth leaves out a particle that is not
+ * finite and stays right when one particle is far away. */
 static void test_depth_cap(void **state)
 {
     (void)state;
@@ -549,6 +550,16 @@ static void test_depth_cap(void **state)
             assert_true(cap == plain);
         }
         assert_true(cl == cap); /* at rest: the cap is the step */
+        if (k == 0) {
+            /* a particle that is not finite is left out (the stability
+             * check reports it); one 100 m away widens the columns to
+             * 100 / 1024 m, which still hold the whole 0.6 m column */
+            double x0 = s->P.x[0];
+            s->P.x[0] = NAN;
+            assert_double_equal(sph_fluid_depth(s), 0.6, 1e-9);
+            s->P.x[0] = x0 + 100;
+            assert_double_equal(sph_fluid_depth(s), 0.6, 1e-9);
+        }
         sph_destroy(s);
     }
 }
