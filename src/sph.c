@@ -1280,47 +1280,67 @@ double sph_dfsph_dt_max(const struct sph_params *q)
     return fmin(t, SPH_DFSPH_DT_MAX);
 }
 
-double sph_fluid_depth(const struct sph *s)
+int sph_columns_build(const struct sph *s, long max_side, struct sph_columns *c)
 {
     const struct sph_particles *P = &s->P;
     const struct sph_params *q = &s->prm;
     const int n = P->n, dim = q->dim;
+    memset(c, 0, sizeof *c);
     if (!(q->g[1] < 0) || q->g[0] != 0 || q->g[2] != 0 || n == 0 || s->grid.periodic[1])
-        return 0.0;
+        return 1;
     double lo[2] = {HUGE_VAL, HUGE_VAL}, hi[2] = {-HUGE_VAL, -HUGE_VAL};
     for (int i = 0; i < n; i++) {
         lo[0] = fmin(lo[0], P->x[i]), hi[0] = fmax(hi[0], P->x[i]);
         if (dim == 3)
             lo[1] = fmin(lo[1], P->z[i]), hi[1] = fmax(hi[1], P->z[i]);
     }
-    const double sp = q->spacing;
+    if (dim != 3)
+        lo[1] = hi[1] = 0;
     if (!(hi[0] - lo[0] < HUGE_VAL) || !(hi[1] - lo[1] < HUGE_VAL))
-        return 0.0; /* not finite: the stability check says so */
-    /* columns a spacing wide, or wider over a wide spread (at most 1024 a
-     * side: a wider column can only report more depth) */
-    const double wx = fmax(sp, (hi[0] - lo[0]) / 1024), wz = fmax(sp, (hi[1] - lo[1]) / 1024);
-    const long nx = (long)floor((hi[0] - lo[0]) / wx) + 1,
-               nc = nx * (dim == 3 ? (long)floor((hi[1] - lo[1]) / wz) + 1 : 1);
-    double *top = malloc(2 * (size_t)nc * sizeof *top);
-    if (!top)
-        return 0.0;
-    double *bottom = top + nc;
-    for (long c = 0; c < nc; c++)
-        top[c] = -HUGE_VAL, bottom[c] = HUGE_VAL;
-    const long nz = nc / nx;
-    for (int i = 0; i < n; i++) {
-        double fx = (P->x[i] - lo[0]) / wx, fz = dim == 3 ? (P->z[i] - lo[1]) / wz : 0.0;
-        if (!(fx >= 0 && fx < (double)nx && fz >= 0 && fz < (double)nz))
-            continue; /* not finite (the stability check reports it) */
-        long c = (long)fz * nx + (long)fx;
-        top[c] = fmax(top[c], P->y[i]);
-        bottom[c] = fmin(bottom[c], P->y[i]);
+        return 1; /* not finite: the stability check says so */
+    const double sp = q->spacing;
+    for (int a = 0; a < 2; a++) {
+        c->lo[a] = lo[a];
+        c->w[a] = fmax(sp, (hi[a] - lo[a]) / (double)max_side);
     }
+    c->nx = (long)floor((hi[0] - lo[0]) / c->w[0]) + 1;
+    c->nz = (long)floor((hi[1] - lo[1]) / c->w[1]) + 1;
+    const long nc = c->nx * c->nz;
+    c->top = malloc(2 * (size_t)nc * sizeof *c->top);
+    if (!c->top)
+        return -1;
+    c->bottom = c->top + nc;
+    for (long k = 0; k < nc; k++)
+        c->top[k] = -HUGE_VAL, c->bottom[k] = HUGE_VAL;
+    for (int i = 0; i < n; i++) {
+        long k = sph_column(c, s, i);
+        if (k < 0)
+            continue;
+        c->top[k] = fmax(c->top[k], P->y[i]);
+        c->bottom[k] = fmin(c->bottom[k], P->y[i]);
+    }
+    return 0;
+}
+
+long sph_column(const struct sph_columns *c, const struct sph *s, int i)
+{
+    double fx = (s->P.x[i] - c->lo[0]) / c->w[0],
+           fz = s->prm.dim == 3 ? (s->P.z[i] - c->lo[1]) / c->w[1] : 0.0;
+    if (!(fx >= 0 && fx < (double)c->nx && fz >= 0 && fz < (double)c->nz))
+        return -1; /* not finite (the stability check reports it) */
+    return (long)fz * c->nx + (long)fx;
+}
+
+double sph_fluid_depth(const struct sph *s)
+{
+    struct sph_columns c;
+    if (sph_columns_build(s, 1024, &c)) /* no columns, or out of memory: no cap */
+        return 0.0;
     double depth = 0;
-    for (long c = 0; c < nc; c++)
-        if (top[c] >= bottom[c])
-            depth = fmax(depth, top[c] - bottom[c] + sp);
-    free(top);
+    for (long k = 0; k < c.nx * c.nz; k++)
+        if (c.top[k] >= c.bottom[k])
+            depth = fmax(depth, c.top[k] - c.bottom[k] + s->prm.spacing);
+    free(c.top);
     return depth;
 }
 

@@ -326,6 +326,17 @@ static double compression_share(const struct sph *s)
     return isnan(s->prm.dt_fixed) ? fmin(1.0, s->dfsph.dt_scale) : 1.0;
 }
 
+/* The density solve's source: the compression predicted at t + dt without
+ * pressure, from the density rate `rate`, less what this step leaves of
+ * the compression it starts with ((1 - share) = 0 at the full dt: the same
+ * numbers as rho + dt rate - rho0). */
+static inline double predicted_compression(const struct sph *s, int i, double dt, double rate,
+                                           double share)
+{
+    const double rho = s->P.rho[i], rho0 = s->prm.rho0;
+    return rho + dt * rate - rho0 - (1.0 - share) * (rho - rho0);
+}
+
 /* One solve (see the top): the stiffnesses pr_i >= 0 such that the pressure
  * accelerations, applied for dt, remove the predicted compression (density
  * solve) or the compressing part of the divergence (divergence solve).
@@ -357,8 +368,7 @@ static int solve(struct sph *s, double dt, int divergence, double *final)
             e = sph_support(s, i) < sparse ? 0.0 : fmax(src[i], 0.0);
             src[i] = -e;
         } else {
-            /* (1 - share) = 0 at the full dt: the same numbers as before */
-            e = P->rho[i] + dt * src[i] - rho0 - (1.0 - share) * (P->rho[i] - rho0);
+            e = predicted_compression(s, i, dt, src[i], share);
             src[i] = -e;
         }
         /* warm start (sec. 4.3): half the last step's stiffness where the
@@ -447,8 +457,7 @@ static int solve_closed(struct sph *s, double dt, int divergence, double *final)
     density_rate(s, r);
     double mean = 0;
     for (int i = 0; i < n; i++) {
-        r[i] = divergence ? r[i]
-                          : s->P.rho[i] + dt * r[i] - rho0 - (1.0 - share) * (s->P.rho[i] - rho0);
+        r[i] = divergence ? r[i] : predicted_compression(s, i, dt, r[i], share);
         mean += r[i];
     }
     mean = n ? mean / n : 0.0;
@@ -513,38 +522,16 @@ static int hydrostatic_start(struct sph *s)
     const int n = P->n;
     for (int i = 0; i < n; i++)
         pr[i] = 0.0;
-    if (!(q->g[1] < 0) || q->g[0] != 0 || q->g[2] != 0 || n == 0)
-        return 0;
-    double lo[2] = {HUGE_VAL, HUGE_VAL}, hi[2] = {-HUGE_VAL, -HUGE_VAL};
+    struct sph_columns c;
+    int rc = sph_columns_build(s, 10000, &c); /* columns a spacing wide up to 100 m at 1 cm */
+    if (rc)
+        return rc < 0 ? -1 : 0;
     for (int i = 0; i < n; i++) {
-        lo[0] = fmin(lo[0], P->x[i]), hi[0] = fmax(hi[0], P->x[i]);
-        lo[1] = fmin(lo[1], P->z[i]), hi[1] = fmax(hi[1], P->z[i]);
-    }
-    const double sp = q->spacing;
-    long nx = (long)((hi[0] - lo[0]) / sp) + 1, nz = q->dim == 3 ? (long)((hi[1] - lo[1]) / sp) + 1 : 1;
-    if (nx * nz > 100000000L)
-        return 0; /* a sparse cloud: leave it to the solve */
-    double *top = malloc((size_t)(nx * nz) * sizeof *top);
-    if (!top)
-        return -1;
-    for (long c = 0; c < nx * nz; c++)
-        top[c] = -HUGE_VAL;
-    long *col = malloc((size_t)n * sizeof *col);
-    if (!col) {
-        free(top);
-        return -1;
-    }
-    for (int i = 0; i < n; i++) {
-        long cx = (long)((P->x[i] - lo[0]) / sp), cz = q->dim == 3 ? (long)((P->z[i] - lo[1]) / sp) : 0;
-        col[i] = cz * nx + cx;
-        top[col[i]] = fmax(top[col[i]], P->y[i]);
-    }
-    for (int i = 0; i < n; i++) {
-        double depth = top[col[i]] + 0.5 * sp - P->y[i];
+        long k = sph_column(&c, s, i);
+        double depth = k < 0 ? 0.0 : c.top[k] + 0.5 * q->spacing - P->y[i];
         pr[i] = q->rho0 * -q->g[1] * depth / (P->rho[i] * P->rho[i]);
     }
-    free(col);
-    free(top);
+    free(c.top);
     return 0;
 }
 

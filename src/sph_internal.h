@@ -158,6 +158,20 @@ static inline int pairs_reserve(const struct sph *s, size_t *off, int **nj, floa
     return 0;
 }
 
+/* The fluid in columns along gravity, when gravity points along -y and y
+ * does not wrap: cells a spacing wide along x (and z), wider where the
+ * fluid spreads over more than max_side spacings, each with its highest
+ * and lowest particle (the DFSPH step's hydrostatic start and its
+ * deep-fluid cap, sph_fluid_depth).  0 ok (free top); 1 no columns (other
+ * gravity, no particles, positions not finite); -1 out of memory. */
+struct sph_columns {
+    double lo[2], w[2]; /* x and z: the first column's corner, the widths */
+    long nx, nz;
+    double *top, *bottom; /* per column; -HUGE_VAL / HUGE_VAL when empty */
+};
+int sph_columns_build(const struct sph *s, long max_side, struct sph_columns *c);
+long sph_column(const struct sph_columns *c, const struct sph *s, int i); /* -1: none */
+
 /* The steps' shared phases (sph.c). */
 int sph_neighbours_build(struct sph *s); /* grid, reorder, tanks, boundary; -1 on OOM */
 void sph_density_pass(struct sph *s);    /* rho, neighbour lists, rho_wall */

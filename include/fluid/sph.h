@@ -318,8 +318,9 @@ int sph_step(struct sph *s, double dt, char *err, size_t cap);
 double sph_dfsph_dt_max(const struct sph_params *q);
 double sph_dfsph_dt_cap(const struct sph *s);
 /* The deepest column of fluid along gravity (the highest particle of a
- * column one spacing wide, along x and z, above its lowest, plus a
- * spacing), in m; 0 unless gravity points along -y and y does not wrap. */
+ * column one spacing wide along x and z, wider over a spread of more than
+ * 1024 spacings, above its lowest, plus a spacing), in m; 0 unless gravity
+ * points along -y and y does not wrap. */
 double sph_fluid_depth(const struct sph *s);
 /* Steps (adaptive or fixed dt) until t reaches t_end exactly; 0 ok,
  * SPH_STOPPED when should_stop asked, < 0 as sph_step. */
