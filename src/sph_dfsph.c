@@ -535,11 +535,77 @@ static int hydrostatic_start(struct sph *s)
     return 0;
 }
 
-/* The contact of SPH_DFSPH_CONTACT (sph.h), on the final velocities, over
- * the step's pairs: each particle's change from its own pairs and the old
- * velocities, so the result does not depend on the threads, and a pair's
- * two changes cancel exactly (its predicted separation and approach speed
- * are the same numbers from both ends).  Uses the solves' scratch arrays. */
+/* The collision guard's distance (sph_collide). */
+static double guard_distance(const struct sph *s)
+{
+    return s->walls ? s->prm.radius : SPH_GUARD_FRACTION * s->prm.spacing;
+}
+
+/* The wall that particle i would end the step within the guard's distance
+ * of, moving as it does: its outward normal into nv (the first such
+ * collider's), 0 if none. */
+static int guard_wall(const struct sph *s, int i, double dt, double nv[3])
+{
+    const struct sph_particles *P = &s->P;
+    const double r = guard_distance(s);
+    const double x[3] = {P->x[i] + dt * P->vx[i], P->y[i] + dt * P->vy[i],
+                         P->z[i] + dt * P->vz[i]};
+    nv[0] = nv[1] = nv[2] = 0.0;
+    for (int c = 0; c < s->ncol; c++)
+        if (collider_phi(&s->col[c], x) < r) {
+            collider_normal(&s->col[c], x, 1e-3 * r, nv);
+            return 1;
+        }
+    return 0;
+}
+
+/* The walls' contact: particle i, moving so that it would end the step
+ * within the guard's distance of a collider, gets the guard's response now,
+ * on its velocity (vn' = -e vn, vt' = (1 - friction) vt), and stays where
+ * it is; the guard stays for what gets past.  The guard sets a particle
+ * that got through back onto the plane at that distance, and where the
+ * wall cannot hold the first row (the one-sided wall pressure: with h = 3
+ * spacings the whole row sits on that plane) two particles moving into the
+ * wall one behind the other were set on it together: hydrostatic_2d_dfsph
+ * at h = 3 spacings put two on one point of each side wall within 1.3 s. */
+static void wall_contact(struct sph *s, int i, double dt)
+{
+    struct sph_particles *P = &s->P;
+    const int dim = s->prm.dim;
+    const double r = guard_distance(s);
+    for (int c = 0; c < s->ncol; c++) {
+        const struct collider *col = &s->col[c];
+        double v[3] = {P->vx[i], P->vy[i], P->vz[i]};
+        const double x[3] = {P->x[i] + dt * v[0], P->y[i] + dt * v[1], P->z[i] + dt * v[2]};
+        if (!(collider_phi(col, x) < r))
+            continue;
+        double nv[3];
+        collider_normal(col, x, 1e-3 * r, nv);
+        double vn = 0;
+        for (int d = 0; d < dim; d++)
+            vn += v[d] * nv[d];
+        if (!(vn < 0))
+            continue;
+        for (int d = 0; d < dim; d++)
+            v[d] = (1.0 - col->friction) * (v[d] - vn * nv[d]) - col->e * vn * nv[d];
+        P->vx[i] = v[0], P->vy[i] = v[1], P->vz[i] = v[2];
+    }
+}
+
+/* The contact of SPH_DFSPH_CONTACT (sph.h), on the final velocities, with
+ * the walls' contact before and after it.  Each particle's change comes
+ * from its own pairs and the velocities before the pass, so the result does
+ * not depend on the threads, and a pair's two changes are the same numbers
+ * from both ends (its predicted separation n, its approach speed, and which
+ * end a wall stops).  A pair's approach u (< 0) along n goes by
+ * dv_i = lambda t_i, dv_j = -lambda t_j, lambda = -u / (t_i.n + t_j.n):
+ * t = n (half each, the momentum kept) for a particle free to move, and for
+ * one that the walls stop (guard_wall, on the velocities before the pass:
+ * the normal nw) and that the push drives into its wall, n without its part
+ * along nw (it slides along the wall; the wall takes the momentum).  With
+ * halves, a particle closing in on one that the wall held kept half its
+ * approach every step and slid onto it.  Uses the solves' scratch arrays
+ * (a3: the walls' normals). */
 static void pair_contact(struct sph *s, double dt)
 {
     struct sph_particles *P = &s->P;
@@ -547,12 +613,18 @@ static void pair_contact(struct sph *s, double dt)
     const struct grid *g = &s->grid;
     const int n = P->n, dim = s->prm.dim, per = sph_any_periodic(s);
     const double rc = SPH_DFSPH_CONTACT * s->prm.spacing;
-    double *dvx = d->src, *dvy = d->res, *dvz = d->ap;
+    double *dvx = d->src, *dvy = d->res, *dvz = d->ap, *nw = d->a3;
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; i++) {
+        guard_wall(s, i, dt, nw + 3 * i);
+        wall_contact(s, i, dt);
+    }
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < n; i++) {
         double ax = 0, ay = 0, az = 0;
         const double xi = P->x[i] + dt * P->vx[i], yi = P->y[i] + dt * P->vy[i],
                      zi = P->z[i] + dt * P->vz[i];
+        const double *wi = nw + 3 * i;
         for (size_t q = d->off[i], e = q + (size_t)d->cnt[i]; q < e; q++) {
             const int j = d->nj[q];
             double dx, dy, dz;
@@ -561,11 +633,23 @@ static void pair_contact(struct sph *s, double dt)
             double r2 = dx * dx + dy * dy + dz * dz;
             if (!(r2 < rc * rc) || r2 == 0)
                 continue;
-            double r = sqrt(r2), nx = dx / r, ny = dy / r, nz = dz / r;
-            double vn = (P->vx[i] - P->vx[j]) * nx + (P->vy[i] - P->vy[j]) * ny +
-                        (P->vz[i] - P->vz[j]) * nz;
-            if (vn < 0) /* approaching */
-                ax -= 0.5 * vn * nx, ay -= 0.5 * vn * ny, az -= 0.5 * vn * nz;
+            const double r = sqrt(r2), nv[3] = {dx / r, dy / r, dz / r};
+            const double u = (P->vx[i] - P->vx[j]) * nv[0] + (P->vy[i] - P->vy[j]) * nv[1] +
+                             (P->vz[i] - P->vz[j]) * nv[2];
+            if (!(u < 0)) /* not approaching */
+                continue;
+            /* i is pushed along n, j along -n */
+            const double *wj = nw + 3 * (size_t)j;
+            const double ci = wi[0] * nv[0] + wi[1] * nv[1] + wi[2] * nv[2],
+                         cj = wj[0] * nv[0] + wj[1] * nv[1] + wj[2] * nv[2];
+            const double ai = ci < 0 ? ci : 0.0, aj = cj > 0 ? cj : 0.0;
+            const double den = 2.0 - ai * ai - aj * aj; /* t_i.n + t_j.n */
+            if (!(den > 1e-6))
+                continue;
+            const double lam = -u / den;
+            ax += lam * (nv[0] - ai * wi[0]);
+            ay += lam * (nv[1] - ai * wi[1]);
+            az += lam * (nv[2] - ai * wi[2]);
         }
         dvx[i] = ax, dvy[i] = ay, dvz[i] = az;
     }
@@ -574,6 +658,7 @@ static void pair_contact(struct sph *s, double dt)
         P->vx[i] += dvx[i];
         P->vy[i] += dvy[i];
         P->vz[i] += dvz[i];
+        wall_contact(s, i, dt);
     }
 }
 

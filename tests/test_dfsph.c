@@ -329,7 +329,12 @@ static void test_jacobi_bound(void **state)
 /* A 0.2 m column with a kernel of 3 spacings (as the surface-tension scenes
  * use) under gravity: with omega = 1/2 it blew up at 0.11 s (a particle at
  * 2.4 rho0); it must stand for 1 s, compressed by less than twice the
- * solve's target on average. */
+ * solve's target on average.  And no two of its particles may come closer
+ * than 0.2 spacings (the contact's 0.3 less what a step lets through): the
+ * walls cannot hold the first row at this width, which sits on the
+ * collision guard's plane, and there the guard set pairs on one point
+ * (min_pair_distance 8e-10 m after 1 s; 0.27 spacings with the walls'
+ * contact of pair_contact). */
 static const char column_wide[] =
     "[scene]\nname = column\nkind = sph\ndim = 2\nduration = 1\ngravity = 0 -9.81\n"
     "[fluid]\nsolver = dfsph\nparticle_spacing = 0.01\nkernel_radius = 0.03\n"
@@ -349,9 +354,11 @@ static void test_wide_kernel_column(void **state)
     for (int i = 0; i < s->P.n; i++)
         comp += fmax(s->P.rho[i] - s->prm.rho0, 0) / s->prm.rho0;
     comp /= s->P.n;
-    print_message("    omega %.3f: mean compression %.3g after 1 s (%ld steps)\n", s->dfsph.omega,
-                  comp, s->steps);
+    print_message("    omega %.3f: mean compression %.3g after 1 s (%ld steps); closest pair "
+                  "%.3f spacings\n",
+                  s->dfsph.omega, comp, s->steps, s->min_pair_distance / s->prm.spacing);
     assert_true(comp <= 2 * s->prm.max_density_error);
+    assert_true(s->min_pair_distance >= 0.2 * s->prm.spacing);
     sph_destroy(s);
 }
 
@@ -392,6 +399,38 @@ static void test_contact_keeps_pairs_apart(void **state)
     sph_destroy(s);
 }
 
+
+/* A lone particle thrown at a floor of restitution 0.5 (no gravity, 1 m/s):
+ * the walls' contact of pair_contact gives it the collision guard's
+ * response before it reaches the guard's plane, a quarter spacing above the
+ * floor: it leaves at 0.5 m/s (the restitution, to round-off), and the
+ * guard never moves it (before, it was set back onto that plane). */
+static const char bounce[] =
+    "[scene]\nname = bounce\nkind = sph\ndim = 2\nduration = 0.1\ngravity = 0 0\n"
+    "[fluid]\nsolver = dfsph\nparticle_spacing = 0.01\nkernel_radius = 0.02\n"
+    "viscosity = 0.001\nartificial_viscosity = 0\n"
+    "[domain]\nmin = -0.2 -0.2\nmax = 0.2 0.2\n"
+    "[block]\nmin = 0 0.04\nmax = 0.01 0.05\nvelocity = 0 -1\n"
+    "[collider]\nshape = plane\npoint = 0 0\nnormal = 0 1\nrestitution = 0.5\n";
+
+static void test_wall_bounce(void **state)
+{
+    (void)state;
+    struct scene sc;
+    struct sph *s = scene_sim(bounce, &sc);
+    char err[512];
+    assert_int_equal(s->P.n, 1);
+    double ymin = HUGE_VAL;
+    for (int k = 1; k <= 100; k++) {
+        assert_int_equal(sph_advance(s, 0.001 * k, err, sizeof err), 0);
+        ymin = fmin(ymin, s->P.y[0]);
+    }
+    print_message("    closest %.3f spacings; leaves at %.6f m/s\n", ymin / 0.01, s->P.vy[0]);
+    assert_true(ymin > SPH_GUARD_FRACTION * 0.01);
+    assert_double_equal(s->P.vy[0], 0.5, 1e-9);
+    assert_double_equal(s->P.vx[0], 0.0, 1e-12);
+    sph_destroy(s);
+}
 
 /* The mean compression (rho - rho0) / rho0 of the particles two kernel
  * radii inside the block [0.05, 0.25]^2 of test_shortened_step_share. */
@@ -576,6 +615,7 @@ int main(void)
         cmocka_unit_test(test_jacobi_bound),
         cmocka_unit_test(test_wide_kernel_column),
         cmocka_unit_test(test_contact_keeps_pairs_apart),
+        cmocka_unit_test(test_wall_bounce),
         cmocka_unit_test(test_shortened_step_share),
         cmocka_unit_test(test_tall_tank_survives),
         cmocka_unit_test(test_depth_cap),
