@@ -508,7 +508,8 @@ static const struct key_def keys[] = {
      "sigma (water 0.0728): a continuum surface force sigma kappa n, Laplace jump sigma / R "
      "(2D), 2 sigma / R (3D)"},
     {"fluid", "artificial_viscosity", T_NUM, FL(artificial_viscosity), "0.1", 0, 10, 0, K_SPH, NULL,
-     "", "Monaghan alpha (a numerical device, 0 = off)"},
+     "", "Monaghan alpha (a numerical device, 0 = off; dfsph's dt = auto keeps its explicit "
+         "step stable)"},
     {"fluid", "solver", T_ENUM, FL(solver), "mueller", 0, 0, 0, K_SPH, solver_names, "",
      "mueller (weakly compressible, Mueller et al. 2003) or dfsph (divergence-free SPH, "
      "incompressible, Bender and Koschier 2017)"},

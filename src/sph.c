@@ -63,6 +63,23 @@ static double r2_visc_lap(const struct kernel *k, double r2)
     return r2 * kernel_visc_lap(k, sqrt(r2));
 }
 
+/* D_ij / (m alpha c h_s / rho0) of sph_av_rate */
+static double av_of_r2(const struct kernel *k, double r2)
+{
+    if (!(r2 < k->h2) || r2 == 0)
+        return 0.0;
+    const double r = sqrt(r2), hr = k->h - r, hs = 0.5 * k->h;
+    return k->c_spiky * hr * hr * r / (r2 + 0.01 * hs * hs);
+}
+
+double sph_av_rate(int dim, double spacing, double h, double mass, double rho0, double alpha,
+                   double c)
+{
+    if (!(alpha > 0) || !(c > 0))
+        return 0.0;
+    return mass / rho0 * alpha * c * 0.5 * h * lattice_sum(dim, spacing, h, av_of_r2, NULL);
+}
+
 static double cubic_of_r2(const struct kernel *k, double r2)
 {
     return kernel_cubic(k, r2);
@@ -172,6 +189,8 @@ struct sph *sph_create(const struct sph_params *prm, const double lo[3], const d
         s->prm.mass = prm->rho0 / lattice_sum(prm->dim, prm->spacing, prm->h, cubic_of_r2, NULL);
     s->visc_lattice = sph_viscosity_lattice_factor(prm->dim, prm->spacing, prm->h, s->prm.mass,
                                                    prm->rho0);
+    s->av_rate = sph_av_rate(prm->dim, prm->spacing, prm->h, s->prm.mass, prm->rho0, prm->alpha,
+                             s->prm.c);
     for (int d = 0; d < 3; d++) {
         s->dom_lo[d] = d < prm->dim ? lo[d] : 0;
         s->dom_hi[d] = d < prm->dim ? hi[d] : 0;
@@ -1373,6 +1392,8 @@ double sph_dt_limits(const struct sph *s, double *cfl_limit, double *force_limit
     /* the viscosity the force pass applies (implicit: none) */
     double mu = s->visc.implicit ? 0.0 : s->mu_max * s->visc_lattice;
     *visc_limit = mu > 0 ? 0.125 * h * h * q->rho0 / mu : HUGE_VAL;
+    if (q->solver == SPH_DFSPH && s->av_rate > 0)
+        *visc_limit = fmin(*visc_limit, 1.0 / s->av_rate);
     return fmin(*cfl_limit, fmin(*force_limit, *visc_limit));
 }
 

@@ -432,6 +432,41 @@ static void test_wall_bounce(void **state)
     sph_destroy(s);
 }
 
+/* A 0.2 m column at rest with Monaghan's artificial viscosity at alpha = 1
+ * (c = 10 m/s, h = 3 spacings, as still_water_2d has it for mueller): dfsph's
+ * dt = auto keeps within the viscosity's explicit limit 1 / sph_av_rate,
+ * and after 1.5 s the column is still, its fastest particle below 0.01
+ * sqrt(g H) (the still-water bound).  Before, dt followed the particle speed
+ * alone (2.5 ms, four times that limit): particles were thrown at 1 m/s
+ * and the fastest still moved at 0.09 m/s at the end (0.0056 now). */
+static const char column_av[] =
+    "[scene]\nname = column\nkind = sph\ndim = 2\nduration = 1.5\ngravity = 0 -9.81\n"
+    "[fluid]\nsolver = dfsph\nparticle_spacing = 0.01\nkernel_radius = 0.03\n"
+    "gas_stiffness = 100\nviscosity = 0.05\nartificial_viscosity = 1\n"
+    "[block]\nmin = 0 0\nmax = 0.2 0.2\n"
+    "[collider]\nshape = box\ninside = true\nmin = 0 0\nmax = 0.2 0.4\n";
+
+static void test_artificial_viscosity_limit(void **state)
+{
+    (void)state;
+    struct scene sc;
+    struct sph *s = scene_sim(column_av, &sc);
+    char err[512];
+    assert_true(s->av_rate > 0);
+    double cl, fl, vl;
+    sph_dt_limits(s, &cl, &fl, &vl);
+    assert_true(vl <= 1.0 / s->av_rate);
+    assert_int_equal(sph_advance(s, 1.5, err, sizeof err), 0);
+    assert_true(s->dt_last <= 1.0 / s->av_rate);
+    struct sph_stats st;
+    sph_stats(s, NULL, NULL, &st);
+    const double bound = 0.01 * sqrt(9.81 * 0.2);
+    print_message("    limit %.3g s (CFL %.3g s), %ld steps; fastest %.4f m/s (bound %.4f)\n",
+                  1.0 / s->av_rate, cl, s->steps, st.v_max, bound);
+    assert_true(st.v_max < bound);
+    sph_destroy(s);
+}
+
 /* The mean compression (rho - rho0) / rho0 of the particles two kernel
  * radii inside the block [0.05, 0.25]^2 of test_shortened_step_share. */
 static double inner_compression(const struct sph *s)
@@ -616,6 +651,7 @@ int main(void)
         cmocka_unit_test(test_wide_kernel_column),
         cmocka_unit_test(test_contact_keeps_pairs_apart),
         cmocka_unit_test(test_wall_bounce),
+        cmocka_unit_test(test_artificial_viscosity_limit),
         cmocka_unit_test(test_shortened_step_share),
         cmocka_unit_test(test_tall_tank_survives),
         cmocka_unit_test(test_depth_cap),

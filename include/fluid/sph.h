@@ -204,6 +204,7 @@ struct sph {
     int bnbcap;
     double min_pair_distance; /* m, smallest fluid-fluid distance seen by a density pass */
     double visc_lattice;      /* lattice factor of the viscosity Laplacian (see below) */
+    double av_rate;           /* 1/s, the artificial viscosity's damping rate on the lattice */
     double mu_max;            /* Pa s, the largest particle viscosity */
     int pressure_forces;      /* the force pass applies the pressure terms (mueller) */
     struct sph_dfsph dfsph;
@@ -305,8 +306,21 @@ double sph_lattice_mass(int dim, double spacing, double h, double rho0, double *
  * depends only on dim and h / s, never on the scene's physics. */
 double sph_viscosity_lattice_factor(int dim, double spacing, double h, double mass, double rho0);
 
+/* The damping rate (1/s) of the artificial viscosity on the lattice of
+ * spacing s: the force pass's pair term is a_i = -sum_j D_ij (v_ij . e_ij)
+ * e_ij over approaching pairs, D_ij = m alpha c h_s |grad W_spiky(r)| r /
+ * (rho0 (r^2 + 0.01 h_s^2)), h_s = h / 2, and this is sum_j D_ij.  By
+ * Gershgorin the explicit step damps without overshoot (|1 - dt lambda| <=
+ * 1 for every mode) when dt sum_j D_ij <= 1.  mueller's dt (the speed of
+ * sound) keeps within it; dfsph's (the particle speed) did not: measured, a
+ * 2D column at alpha = 1, c = 10 m/s, h = 3 spacings threw particles at 1-3
+ * m/s (124 times in 3 s) from dt = 2.0 ms, 3.1 / sum_j D_ij. */
+double sph_av_rate(int dim, double spacing, double h, double mass, double rho0, double alpha,
+                   double c);
+
 /* The three dt limits (s) at the current state; returns the smallest
- * (times cfl where it applies). */
+ * (times cfl where it applies).  visc_limit is the viscosity's, and for
+ * dfsph also the artificial viscosity's (sph_av_rate). */
 double sph_dt_limits(const struct sph *s, double *cfl_limit, double *force_limit,
                      double *visc_limit);
 
