@@ -145,8 +145,9 @@ static double contact_width(const struct sph *s)
 
 /* Adhesion 1 against 0 (sessile_drop_2d as shipped, 0.5 mm, for 0.5 s):
  * the wetting wall spreads the 8 mm square to more than 1.5 times its
- * width; the non-wetting one lets it round up and leave (measured: 18.9 mm
- * against 0; with the normals smoothed, to stop 22: 29 mm at 1 mm and 0.3 s). */
+ * width; the non-wetting one lets it round up and leave (measured: 19.0 mm
+ * against 0, 18.9 before stop 26's walls' contact; with the normals
+ * smoothed, to stop 22: 29 mm at 1 mm and 0.3 s). */
 static void test_adhesion_spreads(void **state)
 {
     (void)state;

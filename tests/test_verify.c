@@ -139,8 +139,9 @@ static void test_swings(void **state)
 
 /* The contact angle as shipped (0.5 mm) for 0.5 s: the non-wetting plate
  * lets the square leave (180 degrees, Young's answer for adhesion 0, a
- * passing row); the wetting one holds a cap below 90 degrees (measured 44.5
- * at 0.5 s, 48 at 1 s; Young says 0, the row fails, as the README states). */
+ * passing row); the wetting one holds a cap below 90 degrees (measured 44.9
+ * at 0.5 s, 37 at 1 s; 44.5 and 48 before the walls' contact of stop 26;
+ * Young says 0, the row fails, as the README states). */
 static void test_contact_angle(void **state)
 {
     (void)state;
