@@ -541,24 +541,6 @@ static double guard_distance(const struct sph *s)
     return s->walls ? s->prm.radius : SPH_GUARD_FRACTION * s->prm.spacing;
 }
 
-/* The wall that particle i would end the step within the guard's distance
- * of, moving as it does: its outward normal into nv (the first such
- * collider's), 0 if none. */
-static int guard_wall(const struct sph *s, int i, double dt, double nv[3])
-{
-    const struct sph_particles *P = &s->P;
-    const double r = guard_distance(s);
-    const double x[3] = {P->x[i] + dt * P->vx[i], P->y[i] + dt * P->vy[i],
-                         P->z[i] + dt * P->vz[i]};
-    nv[0] = nv[1] = nv[2] = 0.0;
-    for (int c = 0; c < s->ncol; c++)
-        if (collider_phi(&s->col[c], x) < r) {
-            collider_normal(&s->col[c], x, 1e-3 * r, nv);
-            return 1;
-        }
-    return 0;
-}
-
 /* The walls' contact: particle i, moving so that it would end the step
  * within the guard's distance of a collider, gets the guard's response now,
  * on its velocity (vn' = -e vn, vt' = (1 - friction) vt), and stays where
@@ -567,12 +549,16 @@ static int guard_wall(const struct sph *s, int i, double dt, double nv[3])
  * wall cannot hold the first row (the one-sided wall pressure: with h = 3
  * spacings the whole row sits on that plane) two particles moving into the
  * wall one behind the other were set on it together: hydrostatic_2d_dfsph
- * at h = 3 spacings put two on one point of each side wall within 1.3 s. */
-static void wall_contact(struct sph *s, int i, double dt)
+ * at h = 3 spacings put two on one point of each side wall within 1.3 s.
+ * nw (if not NULL) gets the outward normal of the first such wall, found
+ * with the velocity as it was (0 if none). */
+static void wall_contact(struct sph *s, int i, double dt, double nw[3])
 {
     struct sph_particles *P = &s->P;
     const int dim = s->prm.dim;
     const double r = guard_distance(s);
+    if (nw)
+        nw[0] = nw[1] = nw[2] = 0.0;
     for (int c = 0; c < s->ncol; c++) {
         const struct collider *col = &s->col[c];
         double v[3] = {P->vx[i], P->vy[i], P->vz[i]};
@@ -581,6 +567,10 @@ static void wall_contact(struct sph *s, int i, double dt)
             continue;
         double nv[3];
         collider_normal(col, x, 1e-3 * r, nv);
+        if (nw) {
+            memcpy(nw, nv, sizeof nv);
+            nw = NULL;
+        }
         double vn = 0;
         for (int d = 0; d < dim; d++)
             vn += v[d] * nv[d];
@@ -600,7 +590,7 @@ static void wall_contact(struct sph *s, int i, double dt)
  * end a wall stops).  A pair's approach u (< 0) along n goes by
  * dv_i = lambda t_i, dv_j = -lambda t_j, lambda = -u / (t_i.n + t_j.n):
  * t = n (half each, the momentum kept) for a particle free to move, and for
- * one that the walls stop (guard_wall, on the velocities before the pass:
+ * one that the walls stop (wall_contact, on the velocities before the pass:
  * the normal nw) and that the push drives into its wall, n without its part
  * along nw (it slides along the wall; the wall takes the momentum).  With
  * halves, a particle closing in on one that the wall held kept half its
@@ -615,10 +605,8 @@ static void pair_contact(struct sph *s, double dt)
     const double rc = SPH_DFSPH_CONTACT * s->prm.spacing;
     double *dvx = d->src, *dvy = d->res, *dvz = d->ap, *nw = d->a3;
 #pragma omp parallel for schedule(static)
-    for (int i = 0; i < n; i++) {
-        guard_wall(s, i, dt, nw + 3 * i);
-        wall_contact(s, i, dt);
-    }
+    for (int i = 0; i < n; i++)
+        wall_contact(s, i, dt, nw + 3 * i);
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < n; i++) {
         double ax = 0, ay = 0, az = 0;
@@ -655,10 +643,12 @@ static void pair_contact(struct sph *s, double dt)
     }
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < n; i++) {
+        if (dvx[i] == 0 && dvy[i] == 0 && dvz[i] == 0)
+            continue; /* the walls' contact above already holds */
         P->vx[i] += dvx[i];
         P->vy[i] += dvy[i];
         P->vz[i] += dvz[i];
-        wall_contact(s, i, dt);
+        wall_contact(s, i, dt, NULL);
     }
 }
 

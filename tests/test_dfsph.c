@@ -438,7 +438,7 @@ static void test_wall_bounce(void **state)
  * and after 1.5 s the column is still, its fastest particle below 0.01
  * sqrt(g H) (the still-water bound).  Before, dt followed the particle speed
  * alone (2.5 ms, four times that limit): particles were thrown at 1 m/s
- * and the fastest still moved at 0.09 m/s at the end (0.0056 now). */
+ * and the fastest still moved at 0.10 m/s at the end (0.0062 now). */
 static const char column_av[] =
     "[scene]\nname = column\nkind = sph\ndim = 2\nduration = 1.5\ngravity = 0 -9.81\n"
     "[fluid]\nsolver = dfsph\nparticle_spacing = 0.01\nkernel_radius = 0.03\n"
