@@ -399,7 +399,6 @@ static void test_contact_keeps_pairs_apart(void **state)
     sph_destroy(s);
 }
 
-
 /* A lone particle thrown at a floor of restitution 0.5 (no gravity, 1 m/s):
  * the walls' contact of pair_contact gives it the collision guard's
  * response before it reaches the guard's plane, a quarter spacing above the
