@@ -17,8 +17,12 @@
  *      shortened for the solve's sake removes only its share of the
  *      compression it starts with: compression_share)
  *   -> pairs about to come closer than SPH_DFSPH_CONTACT spacings stop
- *      approaching (a free surface has no pressure to keep them apart)
+ *      approaching (a free surface has no pressure to keep them apart), and
+ *      particles about to come within the collision guard's distance of a
+ *      wall get the guard's response on their velocity (pair_contact)
  *   -> x += dt v.
+ * dt = auto also keeps an artificial viscosity's explicit damping stable
+ * (sph_av_rate): its c is the gas's, which this solver does not use.
  *
  * Both solves find stiffnesses pr_i = p_i / rho_i^2 >= 0 whose pressure
  * accelerations
