@@ -316,6 +316,14 @@ static void *sph_scene_create(const struct scene *sc, const struct run_options *
                     "%.3g s (%.3g s at %g spacings or less)\n",
                     D, D / p->spacing, sph_dfsph_dt_cap(ss->s), sph_dfsph_dt_max(p),
                     SPH_DFSPH_DT_DEPTH);
+        double av_dt = ss->s->av_rate > 0 ? 1.0 / ss->s->av_rate : HUGE_VAL;
+        if (p->solver == SPH_DFSPH && isnan(p->dt_fixed) && av_dt < sph_dfsph_dt_cap(ss->s))
+            fprintf(stderr,
+                    "fluid: artificial_viscosity = %g (with c = %.3g m/s) keeps dt = auto at "
+                    "or below %.3g s, %.2g of dfsph's own cap %.3g s: dfsph needs no "
+                    "artificial viscosity (fluid.artificial_viscosity = 0)\n",
+                    p->alpha, p->c, av_dt, av_dt / sph_dfsph_dt_cap(ss->s),
+                    sph_dfsph_dt_cap(ss->s));
     }
     if (!isnan(p->dt_fixed) && p->dt_fixed > fmin(cl, fmin(fl, vl)))
         fprintf(stderr, "fluid: warning: the fixed dt = %g s exceeds the %s limit %.3g s\n",

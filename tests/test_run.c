@@ -533,6 +533,30 @@ static void test_lost_particles_warn(void **state)
     rm_rf(dir);
 }
 
+/* A dfsph run that keeps an artificial viscosity says that it limits dt =
+ * auto, by how much, and that dfsph needs none; a run without one says
+ * nothing of it. */
+static void test_artificial_viscosity_note(void **state)
+{
+    (void)state;
+    char dir[128], out[300], err[4096];
+    temp_dir(dir, sizeof dir);
+    snprintf(out, sizeof out, "%s/out", dir);
+    assert_int_equal(run_fluid(err, sizeof err, "run", "scenes/verification/hydrostatic_2d.scene",
+                               "-o", out, "--no-video", "--set", "fluid.solver=dfsph", "--set",
+                               "scene.duration=0.01", NULL),
+                     0);
+    assert_non_null(strstr(err, "artificial_viscosity = 1 (with c = 10 m/s) keeps dt = auto"));
+    assert_non_null(strstr(err, "dfsph needs no artificial viscosity"));
+    assert_int_equal(run_fluid(err, sizeof err, "run", "scenes/verification/hydrostatic_2d.scene",
+                               "-o", out, "--no-video", "--set", "fluid.solver=dfsph", "--set",
+                               "fluid.artificial_viscosity=0", "--set", "scene.duration=0.01",
+                               NULL),
+                     0);
+    assert_null(strstr(err, "artificial_viscosity ="));
+    rm_rf(dir);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -544,6 +568,7 @@ int main(void)
         cmocka_unit_test(test_refused_requests),
         cmocka_unit_test(test_output_folder),
         cmocka_unit_test(test_lost_particles_warn),
+        cmocka_unit_test(test_artificial_viscosity_note),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
