@@ -591,7 +591,11 @@ static void wall_contact(struct sph *s, int i, double dt, double nw[3])
  * from its own pairs and the velocities before the pass, so the result does
  * not depend on the threads, and a pair's two changes are the same numbers
  * from both ends (its predicted separation n, its approach speed, and which
- * end a wall stops).  A pair's approach u (< 0) along n goes by
+ * end a wall stops).  A pair that closes in now and comes closer than the
+ * contact somewhere along the step without ending there (it passes through
+ * itself: a fast particle meets a slow one) is caught too, along its
+ * separation now: honey_vs_water_2d's splash put a pair at 0.011 spacings
+ * without it, 0.26 with it.  A pair's approach u (< 0) along n goes by
  * dv_i = lambda t_i, dv_j = -lambda t_j, lambda = -u / (t_i.n + t_j.n):
  * t = n (half each, the momentum kept) for a particle free to move, and for
  * one that the walls stop (wall_contact, on the velocities before the pass:
@@ -623,13 +627,31 @@ static void pair_contact(struct sph *s, double dt)
             SEPARATION(g, per, dim, xi, yi, zi, P->x[j] + dt * P->vx[j],
                        P->y[j] + dt * P->vy[j], P->z[j] + dt * P->vz[j], dx, dy, dz);
             double r2 = dx * dx + dy * dy + dz * dz;
-            if (!(r2 < rc * rc) || r2 == 0)
-                continue;
-            const double r = sqrt(r2), nv[3] = {dx / r, dy / r, dz / r};
-            const double u = (P->vx[i] - P->vx[j]) * nv[0] + (P->vy[i] - P->vy[j]) * nv[1] +
-                             (P->vz[i] - P->vz[j]) * nv[2];
-            if (!(u < 0)) /* not approaching */
-                continue;
+            const double wx = P->vx[i] - P->vx[j], wy = P->vy[i] - P->vy[j],
+                         wz = P->vz[i] - P->vz[j];
+            double u = 0, nv[3] = {0, 0, 0};
+            if (r2 < rc * rc && r2 > 0) { /* along the predicted separation */
+                const double r = sqrt(r2);
+                nv[0] = dx / r, nv[1] = dy / r, nv[2] = dz / r;
+                u = wx * nv[0] + wy * nv[1] + wz * nv[2];
+            }
+            if (!(u < 0)) {
+                /* or closing now and closer than rc somewhere along the step
+                 * (passing through each other): along the separation now */
+                SEPARATION(g, per, dim, P->x[i], P->y[i], P->z[i], P->x[j], P->y[j], P->z[j],
+                           dx, dy, dz);
+                const double dw = dx * wx + dy * wy + dz * wz, w2 = wx * wx + wy * wy + wz * wz;
+                r2 = dx * dx + dy * dy + dz * dz;
+                if (!(dw < 0) || !(r2 > 0))
+                    continue;
+                const double t = fmin(-dw / w2, dt);
+                const double mx = dx + t * wx, my = dy + t * wy, mz = dz + t * wz;
+                if (!(mx * mx + my * my + mz * mz < rc * rc))
+                    continue;
+                const double r = sqrt(r2);
+                nv[0] = dx / r, nv[1] = dy / r, nv[2] = dz / r;
+                u = dw / r;
+            }
             /* i is pushed along n, j along -n */
             const double *wj = nw + 3 * (size_t)j;
             const double ci = wi[0] * nv[0] + wi[1] * nv[1] + wi[2] * nv[2],

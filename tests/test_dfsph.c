@@ -399,6 +399,41 @@ static void test_contact_keeps_pairs_apart(void **state)
     sph_destroy(s);
 }
 
+/* The same two particles at 5 m/s each with a fixed dt of 2 ms: they close
+ * by two spacings a step, so a step that starts one spacing apart ends one
+ * spacing past each other, and its end alone never comes within the
+ * contact (before the contact looked along the step: they passed through
+ * each other).  They must stay in order, never closer than 0.25 spacings,
+ * and keep a zero momentum. */
+static const char two_fast[] =
+    "[scene]\nname = two\nkind = sph\ndim = 2\nduration = 0.02\ngravity = 0 0\n"
+    "[fluid]\nsolver = dfsph\nparticle_spacing = 0.01\nkernel_radius = 0.02\n"
+    "viscosity = 0.001\nartificial_viscosity = 0\ndt = 0.002\n"
+    "[domain]\nmin = -0.2 -0.2\nmax = 0.2 0.2\n"
+    "[block]\nmin = -0.03 0\nmax = -0.02 0.01\nvelocity = 5 0\n"
+    "[block]\nmin = 0.02 0\nmax = 0.03 0.01\nvelocity = -5 0\n";
+
+static void test_contact_along_the_step(void **state)
+{
+    (void)state;
+    struct scene sc;
+    struct sph *s = scene_sim(two_fast, &sc);
+    char err[512];
+    assert_int_equal(s->P.n, 2);
+    double dmin = HUGE_VAL;
+    for (int k = 1; k <= 10; k++) {
+        assert_int_equal(sph_advance(s, 0.002 * k, err, sizeof err), 0);
+        dmin = fmin(dmin, hypot(s->P.x[1] - s->P.x[0], s->P.y[1] - s->P.y[0]));
+    }
+    int a = s->P.x[0] < s->P.x[1] ? 0 : 1, b = 1 - a;
+    double px = s->P.vx[0] + s->P.vx[1];
+    print_message("    closest %.3f spacings; momentum %.2g\n", dmin / 0.01, px);
+    assert_true(s->P.id[a] < s->P.id[b]);
+    assert_true(dmin >= 0.25 * 0.01);
+    assert_double_equal(px, 0.0, 1e-12);
+    sph_destroy(s);
+}
+
 /* A lone particle thrown at a floor of restitution 0.5 (no gravity, 1 m/s):
  * the walls' contact of pair_contact gives it the collision guard's
  * response before it reaches the guard's plane, a quarter spacing above the
@@ -649,6 +684,7 @@ int main(void)
         cmocka_unit_test(test_jacobi_bound),
         cmocka_unit_test(test_wide_kernel_column),
         cmocka_unit_test(test_contact_keeps_pairs_apart),
+        cmocka_unit_test(test_contact_along_the_step),
         cmocka_unit_test(test_wall_bounce),
         cmocka_unit_test(test_artificial_viscosity_limit),
         cmocka_unit_test(test_shortened_step_share),
