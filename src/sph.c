@@ -1235,14 +1235,19 @@ static void drift(struct sph *s, double dt)
     }
 }
 
+/* With boundary particles the walls' pressure keeps the fluid about a
+ * spacing away; the guard acts only on a particle that got through to
+ * within a quarter spacing (it would otherwise pin the first layer). */
+double sph_guard_distance(const struct sph *s)
+{
+    return s->walls ? s->prm.radius : SPH_GUARD_FRACTION * s->prm.spacing;
+}
+
 void sph_collide(struct sph *s)
 {
     struct sph_particles *P = &s->P;
     const int n = P->n;
-    /* With boundary particles the walls' pressure keeps the fluid about a
-     * spacing away; the guard acts only on a particle that got through to
-     * within a quarter spacing (it would otherwise pin the first layer). */
-    const double r = s->walls ? s->prm.radius : SPH_GUARD_FRACTION * s->prm.spacing;
+    const double r = sph_guard_distance(s);
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < n; i++) {
         double x[3] = {P->x[i], P->y[i], P->z[i]}, v[3] = {P->vx[i], P->vy[i], P->vz[i]};

@@ -539,12 +539,6 @@ static int hydrostatic_start(struct sph *s)
     return 0;
 }
 
-/* The collision guard's distance (sph_collide). */
-static double guard_distance(const struct sph *s)
-{
-    return s->walls ? s->prm.radius : SPH_GUARD_FRACTION * s->prm.spacing;
-}
-
 /* The walls' contact: particle i, moving so that it would end the step
  * within the guard's distance of a collider, gets the guard's response now,
  * on its velocity (vn' = -e vn, vt' = (1 - friction) vt), and stays where
@@ -559,8 +553,7 @@ static double guard_distance(const struct sph *s)
 static void wall_contact(struct sph *s, int i, double dt, double nw[3])
 {
     struct sph_particles *P = &s->P;
-    const int dim = s->prm.dim;
-    const double r = guard_distance(s);
+    const double r = sph_guard_distance(s);
     if (nw)
         nw[0] = nw[1] = nw[2] = 0.0;
     for (int c = 0; c < s->ncol; c++) {
@@ -575,14 +568,8 @@ static void wall_contact(struct sph *s, int i, double dt, double nw[3])
             memcpy(nw, nv, sizeof nv);
             nw = NULL;
         }
-        double vn = 0;
-        for (int d = 0; d < dim; d++)
-            vn += v[d] * nv[d];
-        if (!(vn < 0))
-            continue;
-        for (int d = 0; d < dim; d++)
-            v[d] = (1.0 - col->friction) * (v[d] - vn * nv[d]) - col->e * vn * nv[d];
-        P->vx[i] = v[0], P->vy[i] = v[1], P->vz[i] = v[2];
+        if (collider_respond(col, nv, v))
+            P->vx[i] = v[0], P->vy[i] = v[1], P->vz[i] = v[2];
     }
 }
 

@@ -172,6 +172,9 @@ struct sph_columns {
 int sph_columns_build(const struct sph *s, long max_side, struct sph_columns *c);
 long sph_column(const struct sph_columns *c, const struct sph *s, int i); /* -1: none */
 
+/* The collision guard's distance from a wall (sph_collide). */
+double sph_guard_distance(const struct sph *s);
+
 /* The steps' shared phases (sph.c). */
 int sph_neighbours_build(struct sph *s); /* grid, reorder, tanks, boundary; -1 on OOM */
 void sph_density_pass(struct sph *s);    /* rho, neighbour lists, rho_wall */

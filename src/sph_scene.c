@@ -309,21 +309,21 @@ static void *sph_scene_create(const struct scene *sc, const struct run_options *
                 "s, force %.3g s, viscous %.3g s; dt = %s\n",
                 ss->s->P.n, p->h, p->mass, p->c, cl, fl, vl,
                 isnan(p->dt_fixed) ? "auto" : "fixed");
-        double D = p->solver == SPH_DFSPH && isnan(p->dt_fixed) ? sph_fluid_depth(ss->s) : 0.0;
-        if (D > SPH_DFSPH_DT_DEPTH * p->spacing)
-            fprintf(stderr,
-                    "fluid: the fluid is %.3g m deep (%.0f spacings): dt = auto takes at most "
-                    "%.3g s (%.3g s at %g spacings or less)\n",
-                    D, D / p->spacing, sph_dfsph_dt_cap(ss->s), sph_dfsph_dt_max(p),
-                    SPH_DFSPH_DT_DEPTH);
-        double av_dt = ss->s->av_rate > 0 ? 1.0 / ss->s->av_rate : HUGE_VAL;
-        if (p->solver == SPH_DFSPH && isnan(p->dt_fixed) && av_dt < sph_dfsph_dt_cap(ss->s))
-            fprintf(stderr,
-                    "fluid: artificial_viscosity = %g (with c = %.3g m/s) keeps dt = auto at "
-                    "or below %.3g s, %.2g of dfsph's own cap %.3g s: dfsph needs no "
-                    "artificial viscosity (fluid.artificial_viscosity = 0)\n",
-                    p->alpha, p->c, av_dt, av_dt / sph_dfsph_dt_cap(ss->s),
-                    sph_dfsph_dt_cap(ss->s));
+        if (p->solver == SPH_DFSPH && isnan(p->dt_fixed)) {
+            const double D = sph_fluid_depth(ss->s), dt_cap = sph_dfsph_dt_cap(ss->s);
+            if (D > SPH_DFSPH_DT_DEPTH * p->spacing)
+                fprintf(stderr,
+                        "fluid: the fluid is %.3g m deep (%.0f spacings): dt = auto takes at "
+                        "most %.3g s (%.3g s at %g spacings or less)\n",
+                        D, D / p->spacing, dt_cap, sph_dfsph_dt_max(p), SPH_DFSPH_DT_DEPTH);
+            const double av_dt = ss->s->av_rate > 0 ? 1.0 / ss->s->av_rate : HUGE_VAL;
+            if (av_dt < dt_cap)
+                fprintf(stderr,
+                        "fluid: artificial_viscosity = %g (with c = %.3g m/s) keeps dt = auto "
+                        "at or below %.3g s, %.2g of dfsph's own cap %.3g s: dfsph needs no "
+                        "artificial viscosity (fluid.artificial_viscosity = 0)\n",
+                        p->alpha, p->c, av_dt, av_dt / dt_cap, dt_cap);
+        }
     }
     if (!isnan(p->dt_fixed) && p->dt_fixed > fmin(cl, fmin(fl, vl)))
         fprintf(stderr, "fluid: warning: the fixed dt = %g s exceeds the %s limit %.3g s\n",

@@ -376,27 +376,37 @@ static const char two_particles[] =
     "[block]\nmin = -0.03 0\nmax = -0.02 0.01\nvelocity = 1 0\n"
     "[block]\nmin = 0.02 0\nmax = 0.03 0.01\nvelocity = -1 0\n";
 
-static void test_contact_keeps_pairs_apart(void **state)
+/* Runs two thrown particles (a scene like two_particles) to `frames`
+ * frame times `every` s apart; checks that the one thrown from the left is
+ * still left, that they never came closer than 0.25 spacings and that
+ * their momentum is zero to round-off.  Returns their kinetic energy per
+ * unit mass at the end. */
+static double thrown_pair(const char *text, int frames, double every)
 {
-    (void)state;
     struct scene sc;
-    struct sph *s = scene_sim(two_particles, &sc);
+    struct sph *s = scene_sim(text, &sc);
     char err[512];
     assert_int_equal(s->P.n, 2);
     double dmin = HUGE_VAL;
-    for (int k = 1; k <= 100; k++) {
-        assert_int_equal(sph_advance(s, 0.001 * k, err, sizeof err), 0);
+    for (int k = 1; k <= frames; k++) {
+        assert_int_equal(sph_advance(s, every * k, err, sizeof err), 0);
         dmin = fmin(dmin, hypot(s->P.x[1] - s->P.x[0], s->P.y[1] - s->P.y[0]));
     }
     int a = s->P.x[0] < s->P.x[1] ? 0 : 1, b = 1 - a; /* the left one */
     double px = s->P.vx[0] + s->P.vx[1], ke = 0.5 * (s->P.vx[0] * s->P.vx[0] + s->P.vx[1] * s->P.vx[1]);
-    print_message("    closest %.3f spacings; momentum %.2g; kinetic energy / initial %.3f\n",
-                  dmin / 0.01, px, ke / 1.0);
-    assert_true(s->P.id[a] < s->P.id[b]); /* the one thrown from the left is still left */
+    print_message("    closest %.3f spacings; momentum %.2g; kinetic energy %.3g J/kg\n",
+                  dmin / 0.01, px, ke);
+    assert_true(s->P.id[a] < s->P.id[b]);
     assert_true(dmin >= 0.25 * 0.01);
     assert_double_equal(px, 0.0, 1e-12);
-    assert_true(ke < 0.9);
     sph_destroy(s);
+    return ke;
+}
+
+static void test_contact_keeps_pairs_apart(void **state)
+{
+    (void)state;
+    assert_true(thrown_pair(two_particles, 100, 0.001) < 0.9); /* 1.0 initially */
 }
 
 /* The same two particles at 5 m/s each with a fixed dt of 2 ms: they close
@@ -416,22 +426,7 @@ static const char two_fast[] =
 static void test_contact_along_the_step(void **state)
 {
     (void)state;
-    struct scene sc;
-    struct sph *s = scene_sim(two_fast, &sc);
-    char err[512];
-    assert_int_equal(s->P.n, 2);
-    double dmin = HUGE_VAL;
-    for (int k = 1; k <= 10; k++) {
-        assert_int_equal(sph_advance(s, 0.002 * k, err, sizeof err), 0);
-        dmin = fmin(dmin, hypot(s->P.x[1] - s->P.x[0], s->P.y[1] - s->P.y[0]));
-    }
-    int a = s->P.x[0] < s->P.x[1] ? 0 : 1, b = 1 - a;
-    double px = s->P.vx[0] + s->P.vx[1];
-    print_message("    closest %.3f spacings; momentum %.2g\n", dmin / 0.01, px);
-    assert_true(s->P.id[a] < s->P.id[b]);
-    assert_true(dmin >= 0.25 * 0.01);
-    assert_double_equal(px, 0.0, 1e-12);
-    sph_destroy(s);
+    thrown_pair(two_fast, 10, 0.002);
 }
 
 /* A lone particle thrown at a floor of restitution 0.5 (no gravity, 1 m/s):

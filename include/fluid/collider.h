@@ -47,6 +47,11 @@ void collider_normal(const struct collider *c, const double x[3], double eps, do
  * changed in place). Returns 1 if it was in contact. */
 int collider_resolve(const struct collider *c, double x[3], double v[3], double r);
 
+/* The collision response on a velocity v moving into the wall of outward
+ * normal n (v . n < 0): vn' = -e vn, vt' = (1 - friction) vt; otherwise v
+ * stays.  Returns 1 if v changed. */
+int collider_respond(const struct collider *c, const double n[3], double v[3]);
+
 /* Axis-aligned bounds of the finite shapes (plane: returns 0). */
 int collider_bounds(const struct collider *c, double lo[3], double hi[3]);
 

@@ -309,12 +309,15 @@ double sph_viscosity_lattice_factor(int dim, double spacing, double h, double ma
 /* The damping rate (1/s) of the artificial viscosity on the lattice of
  * spacing s: the force pass's pair term is a_i = -sum_j D_ij (v_ij . e_ij)
  * e_ij over approaching pairs, D_ij = m alpha c h_s |grad W_spiky(r)| r /
- * (rho0 (r^2 + 0.01 h_s^2)), h_s = h / 2, and this is sum_j D_ij.  By
- * Gershgorin the explicit step damps without overshoot (|1 - dt lambda| <=
- * 1 for every mode) when dt sum_j D_ij <= 1.  mueller's dt (the speed of
- * sound) keeps within it; dfsph's (the particle speed) did not: measured, a
- * 2D column at alpha = 1, c = 10 m/s, h = 3 spacings threw particles at 1-3
- * m/s (124 times in 3 s) from dt = 2.0 ms, 3.1 / sum_j D_ij. */
+ * (rho0 (r^2 + 0.01 h_s^2)), h_s = h / 2, and this is sum_j D_ij.  The
+ * operator's largest eigenvalue is at most 2 sum_j D_ij (Gershgorin), so
+ * the explicit step is stable (|1 - dt lambda| <= 1 for every mode) when dt
+ * sum_j D_ij <= 1.  dfsph's dt = auto keeps within it (sph_dt_limits); its
+ * particle-speed CFL alone did not: measured, a 2D column at alpha = 1, c =
+ * 10 m/s threw particles at 1-3 m/s from dt = 2.0 ms at h = 3 spacings
+ * (3.1 / sum_j D_ij; 161 times in 3 s) and 2.5 ms at h = 2 (3.7 /), never
+ * at 1.75 ms.  mueller's dt (the speed of sound) is left as it is: at a
+ * fixed 0.6 ms, within this limit, hydrostatic_2d read no better. */
 double sph_av_rate(int dim, double spacing, double h, double mass, double rho0, double alpha,
                    double c);
 
