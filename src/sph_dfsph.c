@@ -597,45 +597,55 @@ static void pair_contact(struct sph *s, double dt)
     struct sph_dfsph *d = &s->dfsph;
     const struct grid *g = &s->grid;
     const int n = P->n, dim = s->prm.dim, per = sph_any_periodic(s);
-    const double rc = SPH_DFSPH_CONTACT * s->prm.spacing;
+    const double rc = SPH_DFSPH_CONTACT * s->prm.spacing, rc2 = rc * rc;
     double *dvx = d->src, *dvy = d->res, *dvz = d->ap, *nw = d->a3;
+    /* with boundary particles, a particle with none within h is more than
+     * a kernel radius from every wall: a step (at most cfl spacings) cannot
+     * take it to the guard */
+    const int sampled = !s->walls && s->B.n > 0;
 #pragma omp parallel for schedule(static)
-    for (int i = 0; i < n; i++)
-        wall_contact(s, i, dt, nw + 3 * i);
+    for (int i = 0; i < n; i++) {
+        if (sampled && P->bnb[i] == 0)
+            nw[3 * i] = nw[3 * i + 1] = nw[3 * i + 2] = 0.0;
+        else
+            wall_contact(s, i, dt, nw + 3 * i);
+    }
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < n; i++) {
         double ax = 0, ay = 0, az = 0;
-        const double xi = P->x[i] + dt * P->vx[i], yi = P->y[i] + dt * P->vy[i],
-                     zi = P->z[i] + dt * P->vz[i];
         const double *wi = nw + 3 * i;
         for (size_t q = d->off[i], e = q + (size_t)d->cnt[i]; q < e; q++) {
             const int j = d->nj[q];
-            double dx, dy, dz;
-            SEPARATION(g, per, dim, xi, yi, zi, P->x[j] + dt * P->vx[j],
-                       P->y[j] + dt * P->vy[j], P->z[j] + dt * P->vz[j], dx, dy, dz);
-            double r2 = dx * dx + dy * dy + dz * dz;
+            double dx, dy, dz; /* the separation now */
+            SEPARATION(g, per, dim, P->x[i], P->y[i], P->z[i], P->x[j], P->y[j], P->z[j], dx, dy,
+                       dz);
             const double wx = P->vx[i] - P->vx[j], wy = P->vy[i] - P->vy[j],
                          wz = P->vz[i] - P->vz[j];
+            const double ex = dx + dt * wx, ey = dy + dt * wy, ez = dz + dt * wz; /* after */
+            const double r2 = ex * ex + ey * ey + ez * ez, d2 = dx * dx + dy * dy + dz * dz,
+                         w2 = wx * wx + wy * wy + wz * wz;
+            /* farther than rc + dt |w| (bounded by twice the sum of the
+             * squares): never within rc during the step; nearly every pair,
+             * and a branch that predicts well */
+            if (!(r2 < rc2) && !(d2 < 2.0 * (rc2 + dt * dt * w2)))
+                continue;
             double u = 0, nv[3] = {0, 0, 0};
-            if (r2 < rc * rc && r2 > 0) { /* along the predicted separation */
+            if (r2 < rc2 && r2 > 0) { /* along the predicted separation */
                 const double r = sqrt(r2);
-                nv[0] = dx / r, nv[1] = dy / r, nv[2] = dz / r;
+                nv[0] = ex / r, nv[1] = ey / r, nv[2] = ez / r;
                 u = wx * nv[0] + wy * nv[1] + wz * nv[2];
             }
             if (!(u < 0)) {
                 /* or closing now and closer than rc somewhere along the step
-                 * (passing through each other): along the separation now */
-                SEPARATION(g, per, dim, P->x[i], P->y[i], P->z[i], P->x[j], P->y[j], P->z[j],
-                           dx, dy, dz);
-                const double dw = dx * wx + dy * wy + dz * wz, w2 = wx * wx + wy * wy + wz * wz;
-                r2 = dx * dx + dy * dy + dz * dz;
-                if (!(dw < 0) || !(r2 > 0))
+                 * (passing through each other): along the separation now.
+                 * The closest point is at t = -d.w / w^2 if that is within
+                 * the step (else it is the end, not within rc), where the
+                 * distance^2 is d^2 - (d.w)^2 / w^2 */
+                const double dw = dx * wx + dy * wy + dz * wz;
+                if (!(dw < 0) || !(-dw < dt * w2) || !(d2 * w2 - dw * dw < rc2 * w2) ||
+                    !(d2 > 0))
                     continue;
-                const double t = fmin(-dw / w2, dt);
-                const double mx = dx + t * wx, my = dy + t * wy, mz = dz + t * wz;
-                if (!(mx * mx + my * my + mz * mz < rc * rc))
-                    continue;
-                const double r = sqrt(r2);
+                const double r = sqrt(d2);
                 nv[0] = dx / r, nv[1] = dy / r, nv[2] = dz / r;
                 u = dw / r;
             }
