@@ -621,7 +621,10 @@ static void pair_contact(struct sph *s, double dt)
                        dz);
             const double wx = P->vx[i] - P->vx[j], wy = P->vy[i] - P->vy[j],
                          wz = P->vz[i] - P->vz[j];
-            const double ex = dx + dt * wx, ey = dy + dt * wy, ez = dz + dt * wz; /* after */
+            double ex, ey, ez; /* after the step */
+            SEPARATION(g, per, dim, P->x[i] + dt * P->vx[i], P->y[i] + dt * P->vy[i],
+                       P->z[i] + dt * P->vz[i], P->x[j] + dt * P->vx[j],
+                       P->y[j] + dt * P->vy[j], P->z[j] + dt * P->vz[j], ex, ey, ez);
             const double r2 = ex * ex + ey * ey + ez * ez, d2 = dx * dx + dy * dy + dz * dz,
                          w2 = wx * wx + wy * wy + wz * wz;
             /* farther than rc + dt |w| (bounded by twice the sum of the
