@@ -270,14 +270,17 @@ static int draw_colliders(struct render *r, const struct sph *s)
                 ctr[d] -= dist * c->n[d];
             double t1[3], t2[3];
             if (dim == 2) {
+                /* a strip across the whole view (the camera frames more than
+                 * the domain: 0.75 of it left the plate of sessile_drop_2d
+                 * ending mid-picture), 0.0375 of the domain thick */
                 double a[3] = {-c->n[1], c->n[0], 0};
-                double L = 0.75 * ext;
+                double L = 4 * ext, w = 0.0375 * ext;
                 double q[4][3] = {{ctr[0] - L * a[0], ctr[1] - L * a[1], -depth},
                                   {ctr[0] + L * a[0], ctr[1] + L * a[1], -depth},
-                                  {ctr[0] + L * a[0] - 0.05 * L * c->n[0],
-                                   ctr[1] + L * a[1] - 0.05 * L * c->n[1], -depth},
-                                  {ctr[0] - L * a[0] - 0.05 * L * c->n[0],
-                                   ctr[1] - L * a[1] - 0.05 * L * c->n[1], -depth}};
+                                  {ctr[0] + L * a[0] - w * c->n[0],
+                                   ctr[1] + L * a[1] - w * c->n[1], -depth},
+                                  {ctr[0] - L * a[0] - w * c->n[0],
+                                   ctr[1] - L * a[1] - w * c->n[1], -depth}};
                 if (render_draw_quad(r, q, solid))
                     return -1;
                 break;
