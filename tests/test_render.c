@@ -483,6 +483,60 @@ static void test_surface_2d(void **state)
     remove(scene);
 }
 
+/* A 2D plane collider is a strip across the whole picture: in a domain
+ * narrower than the frame (the camera shows more than the domain) both
+ * ends of the frame show the plate at its height, and the empty air above
+ * it the background.  (Drawn 0.75 of the domain long, the plate of
+ * sessile_drop_2d ended mid-picture.) */
+static void test_plane_spans_view(void **state)
+{
+    (void)state;
+    char scene[128];
+    write_temp(scene, sizeof scene, ".scene",
+               "[scene]\nname = plate\nkind = sph\ndim = 2\nduration = 0.1\ngravity = 0 0\n"
+               "[fluid]\nparticle_spacing = 0.001\n"
+               "[block]\nmin = -0.002 0\nmax = 0.002 0.004\n"
+               "[domain]\nmin = -0.005 -0.005\nmax = 0.005 0.035\n"
+               "[collider]\nshape = plane\npoint = 0 0\nnormal = 0 1\n"
+               "[render]\nwidth = 640\nheight = 360\nmsaa = 1\nhud = false\ncolor_by = none\n");
+    struct scene *sc = calloc(1, sizeof *sc);
+    struct scene_error e;
+    assert_int_equal(scene_load(sc, scene, NULL, 0, &e), 0);
+    char err[256];
+    struct sph *s = sph_create_from_scene(sc, err, sizeof err);
+    assert_non_null(s);
+    struct sph_film *f = sph_film_create(sc, s);
+    struct render *r = render_create(640, 360, 1, err, sizeof err);
+    struct frame_hud *hud = calloc(1, sizeof *hud);
+    assert_int_equal(sph_film_draw(f, r, hud, s, NULL), 0);
+    assert_int_equal(render_finish(r), 0);
+    int w, h, stride;
+    uint8_t *px = render_pixels(r, &w, &h, &stride);
+    /* the plate's middle (0.75 mm under its face) and the air at y = 20 mm */
+    double a[3] = {0, -0.00075, 0}, b[3] = {0, 0.02, 0}, ax, ay, bx, by;
+    render_project(r, a, &ax, &ay);
+    render_project(r, b, &bx, &by);
+    assert_true(ay > 0 && ay < h && by > 0 && by < h);
+    const uint8_t *plate = px + (size_t)ay * (size_t)stride + 4 * (size_t)(w / 2);
+    const uint8_t *air = px + (size_t)by * (size_t)stride + 4 * (size_t)(w / 2);
+    assert_true(abs(plate[0] - air[0]) + abs(plate[1] - air[1]) + abs(plate[2] - air[2]) > 60);
+    int xs[2] = {1, w - 2};
+    for (int k = 0; k < 2; k++) {
+        const uint8_t *q = px + (size_t)ay * (size_t)stride + 4 * (size_t)xs[k];
+        const uint8_t *o = px + (size_t)by * (size_t)stride + 4 * (size_t)xs[k];
+        print_message("plate at x = %d px: %d %d %d (middle %d %d %d), air %d %d %d\n", xs[k],
+                      q[0], q[1], q[2], plate[0], plate[1], plate[2], o[0], o[1], o[2]);
+        assert_true(abs(q[0] - plate[0]) + abs(q[1] - plate[1]) + abs(q[2] - plate[2]) < 12);
+        assert_true(abs(o[0] - air[0]) + abs(o[1] - air[1]) + abs(o[2] - air[2]) < 12);
+    }
+    free(hud);
+    render_destroy(r);
+    sph_film_destroy(f);
+    sph_destroy(s);
+    free(sc);
+    remove(scene);
+}
+
 /* The 3D surface: a still slab drawn with `surface` is smooth on top (the
  * pixel-to-pixel variation of its shaded top at most a quarter of the same
  * slab drawn as spheres), does not bloat beyond 1.5 radii of its outline,
@@ -686,6 +740,7 @@ int main(void)
         cmocka_unit_test(test_colormap),
         cmocka_unit_test(test_layout_every_scene),
         cmocka_unit_test(test_surface_2d),
+        cmocka_unit_test(test_plane_spans_view),
         cmocka_unit_test(test_surface_3d),
         cmocka_unit_test(test_backends_agree),
     };
