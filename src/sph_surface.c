@@ -66,7 +66,21 @@
  * Measured (make verify, DFSPH): the pressure inside the drops within 6-10%
  * of the Laplace jump; the surface force per area 11-20% low, the same
  * averaged over the last 20% of the run as in one step: a systematic
- * shortfall of the unsmoothed force, not its noise.
+ * shortfall of the unsmoothed force, not its noise.  Its cause (stop 27):
+ * the layer under the outermost one.  The drops settle in layers, and the
+ * band's second layer has a colour gradient pointing out of the liquid
+ * (away from the drop's centre: 24 of drop_2d's 156 band particles, 639 of
+ * drop_3d's 5228, at the end of make verify's runs).  Those particles get an
+ * outward force, and as neighbours they pull the outer layer's kappa down
+ * (kappa r = 0.87 on drop_2d's outer ring).  Leaving them out of the band,
+ * out of the outer layer's curvature only, or dividing by the signed band
+ * integral (n_j . nh_i, not |n_j|) each brings both drops' force within
+ * 1-10% and their pressure within 0-12%, but each changes the oscillating
+ * drop's decay by more than its tolerance (most to an energy source: the
+ * signed integral decays at gamma = -0.5, 0.0, 0.70, 1.50 /s for nu = 1,
+ * 2, 4, 8e-5 m^2/s, Lamb's 2 n (n - 1) nu / R^2 being 0.41 ... 3.2), and
+ * this file's decay does not follow the set viscosity either (README,
+ * "Fluid properties"): not shipped until the force does no work of its own.
  */
 #include <math.h>
 #include <stdlib.h>
