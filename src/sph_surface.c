@@ -16,7 +16,13 @@
  * of water on a plate, no gravity): adhesion 1 spreads it to a contact
  * angle of 22-35 degrees; 0 and 0.5 make it leave the plate as it rounds
  * (Young's cos theta = 2 a - 1, which this colour model suggests, would
- * give 180 and 90 degrees: not reached).
+ * give 180 and 90 degrees: not reached).  Measured at stop 27, not shipped:
+ * the wall as empty space in the colour and adhesion as a wall attraction
+ * U_i = -C a sum_b psi_b W_ib, C such that a liquid half-space on a flat wall
+ * gains the work of adhesion 2 a sigma per area (Young's split): adhesion 1
+ * spread contact_angle_wetting_2d to 2.6 degrees and 0 gave 180, but 0.5 is
+ * bistable (5 degrees with C, 153 with C / 2, and the drop left the plate,
+ * 180, with C / 4 and 3 C / 4), so no angle in between is reliable.
  * The force per volume is
  *   f_i = sigma kappa_i n_i / I_i,   kappa_i = -div (n / |n|)_i,          (Morris eq. 12)
  * so a disc of radius R (a sphere) gets the Laplace jump sigma / R (2 sigma / R).
