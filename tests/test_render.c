@@ -402,6 +402,52 @@ static void check_layout(const char *path)
     free(sc);
 }
 
+/* A scene file's first frame, drawn off-screen: the scene, its solver, its
+ * film and the renderer (640x360, no multisampling), for the film tests. */
+struct drawn {
+    struct scene *sc;
+    struct sph *s;
+    struct sph_film *f;
+    struct render *r;
+    struct frame_hud *hud;
+};
+
+static void drawn_open(struct drawn *d, const char *path)
+{
+    char err[256];
+    struct scene_error e;
+    d->sc = calloc(1, sizeof *d->sc);
+    assert_non_null(d->sc);
+    assert_int_equal(scene_load(d->sc, path, NULL, 0, &e), 0);
+    d->s = sph_create_from_scene(d->sc, err, sizeof err);
+    assert_non_null(d->s);
+    d->f = sph_film_create(d->sc, d->s);
+    d->r = render_create(640, 360, 1, err, sizeof err);
+    d->hud = calloc(1, sizeof *d->hud);
+    assert_non_null(d->f);
+    assert_non_null(d->r);
+    assert_non_null(d->hud);
+}
+
+/* draw the solver's state (the style the scene says) and return the pixels */
+static uint8_t *drawn_frame(struct drawn *d, int *w, int *h, int *stride)
+{
+    overlay_clear(d->hud);
+    assert_int_equal(sph_film_draw(d->f, d->r, d->hud, d->s, NULL), 0);
+    assert_int_equal(render_finish(d->r), 0);
+    return render_pixels(d->r, w, h, stride);
+}
+
+static void drawn_close(struct drawn *d, const char *path)
+{
+    free(d->hud);
+    render_destroy(d->r);
+    sph_film_destroy(d->f);
+    sph_destroy(d->s);
+    free(d->sc);
+    remove(path);
+}
+
 /* The 2D surface: a slab is one filled region with no holes and no bloat
  * beyond 1.5 particle radii, and an isolated particle still shows. */
 static int is_water(const uint8_t *px) /* BGRA: clearly blue, not the grey background */
@@ -420,20 +466,12 @@ static void test_surface_2d(void **state)
                "[block]\nmin = 1.0 0.3\nmax = 1.02 0.32\n" /* one particle, alone */
                "[domain]\nmin = -0.2 -0.2\nmax = 1.3 0.6\n"
                "[render]\nwidth = 640\nheight = 360\nmsaa = 1\nhud = false\ncolor_by = none\n");
-    struct scene *sc = calloc(1, sizeof *sc);
-    struct scene_error e;
-    assert_int_equal(scene_load(sc, scene, NULL, 0, &e), 0);
-    assert_int_equal(sph_film_style(sc), STYLE_SURFACE); /* auto, in 2D */
-    char err[256];
-    struct sph *s = sph_create_from_scene(sc, err, sizeof err);
-    assert_non_null(s);
-    struct sph_film *f = sph_film_create(sc, s);
-    struct render *r = render_create(640, 360, 1, err, sizeof err);
-    struct frame_hud *hud = calloc(1, sizeof *hud);
-    assert_int_equal(sph_film_draw(f, r, hud, s, NULL), 0);
-    assert_int_equal(render_finish(r), 0);
+    struct drawn d;
+    drawn_open(&d, scene);
+    assert_int_equal(sph_film_style(d.sc), STYLE_SURFACE); /* auto, in 2D */
+    struct render *r = d.r;
     int w, h, stride;
-    uint8_t *px = render_pixels(r, &w, &h, &stride);
+    uint8_t *px = drawn_frame(&d, &w, &h, &stride);
     double ppm = render_pixels_per_metre(r, 1.0), rad = 0.01 * ppm; /* particle radius, px */
     /* the slab's outline: the outer particles' spheres (centres 0.01 .. 0.79 x 0.01 .. 0.19) */
     double a[3] = {0.0, 0.0, 0}, b[3] = {0.8, 0.2, 0}, ax, ay, bx, by;
@@ -465,22 +503,14 @@ static void test_surface_2d(void **state)
     render_project(r, d3, &dx, &dy);
     assert_true(is_water(px + (size_t)dy * (size_t)stride + 4 * (size_t)dx));
     /* spheres are still there when asked for */
-    sc->render.style = STYLE_SPHERES;
-    overlay_clear(hud);
-    assert_int_equal(sph_film_draw(f, r, hud, s, NULL), 0);
-    assert_int_equal(render_finish(r), 0);
-    px = render_pixels(r, &w, &h, &stride);
+    d.sc->render.style = STYLE_SPHERES;
+    px = drawn_frame(&d, &w, &h, &stride);
     /* a sphere's centre pixel is shaded, not the background (0.93 0.95 0.97) */
     double c3[3] = {0.41, 0.11, 0}, cx, cy;
     render_project(r, c3, &cx, &cy);
     const uint8_t *q = px + (size_t)cy * (size_t)stride + 4 * (size_t)cx;
     assert_true(abs(q[0] - 247) + abs(q[1] - 242) + abs(q[2] - 237) > 60);
-    free(hud);
-    render_destroy(r);
-    sph_film_destroy(f);
-    sph_destroy(s);
-    free(sc);
-    remove(scene);
+    drawn_close(&d, scene);
 }
 
 /* A 2D plane collider is a strip across the whole picture: in a domain
@@ -499,19 +529,11 @@ static void test_plane_spans_view(void **state)
                "[domain]\nmin = -0.005 -0.005\nmax = 0.005 0.035\n"
                "[collider]\nshape = plane\npoint = 0 0\nnormal = 0 1\n"
                "[render]\nwidth = 640\nheight = 360\nmsaa = 1\nhud = false\ncolor_by = none\n");
-    struct scene *sc = calloc(1, sizeof *sc);
-    struct scene_error e;
-    assert_int_equal(scene_load(sc, scene, NULL, 0, &e), 0);
-    char err[256];
-    struct sph *s = sph_create_from_scene(sc, err, sizeof err);
-    assert_non_null(s);
-    struct sph_film *f = sph_film_create(sc, s);
-    struct render *r = render_create(640, 360, 1, err, sizeof err);
-    struct frame_hud *hud = calloc(1, sizeof *hud);
-    assert_int_equal(sph_film_draw(f, r, hud, s, NULL), 0);
-    assert_int_equal(render_finish(r), 0);
+    struct drawn d;
+    drawn_open(&d, scene);
+    struct render *r = d.r;
     int w, h, stride;
-    uint8_t *px = render_pixels(r, &w, &h, &stride);
+    uint8_t *px = drawn_frame(&d, &w, &h, &stride);
     /* the plate's middle (0.75 mm under its face) and the air at y = 20 mm */
     double a[3] = {0, -0.00075, 0}, b[3] = {0, 0.02, 0}, ax, ay, bx, by;
     render_project(r, a, &ax, &ay);
@@ -529,12 +551,7 @@ static void test_plane_spans_view(void **state)
         assert_true(abs(q[0] - plate[0]) + abs(q[1] - plate[1]) + abs(q[2] - plate[2]) < 12);
         assert_true(abs(o[0] - air[0]) + abs(o[1] - air[1]) + abs(o[2] - air[2]) < 12);
     }
-    free(hud);
-    render_destroy(r);
-    sph_film_destroy(f);
-    sph_destroy(s);
-    free(sc);
-    remove(scene);
+    drawn_close(&d, scene);
 }
 
 /* The 3D surface: a still slab drawn with `surface` is smooth on top (the
@@ -567,26 +584,18 @@ static void test_surface_3d(void **state)
                "[domain]\nmin = -0.2 -0.2 -0.2\nmax = 0.8 0.5 0.6\n"
                "[camera]\nposition = 0.2 0.9 1.1\nlook_at = 0.3 0.05 0.2\n"
                "[render]\nwidth = 640\nheight = 360\nmsaa = 1\nhud = false\ncolor_by = none\n");
-    struct scene *sc = calloc(1, sizeof *sc);
-    struct scene_error e;
-    assert_int_equal(scene_load(sc, scene, NULL, 0, &e), 0);
-    assert_int_equal(sph_film_style(sc), STYLE_SURFACE);
-    char err[256];
-    struct sph *s = sph_create_from_scene(sc, err, sizeof err);
-    assert_non_null(s);
+    struct drawn d;
+    drawn_open(&d, scene);
+    assert_int_equal(sph_film_style(d.sc), STYLE_SURFACE);
+    struct sph *s = d.s;
+    struct render *r = d.r;
     assert_int_equal(sph_update_density(s), 0);
     s->t = 1e-3; /* past t = 0, where every particle is drawn */
-    struct sph_film *f = sph_film_create(sc, s);
-    struct render *r = render_create(640, 360, 1, err, sizeof err);
-    struct frame_hud *hud = calloc(1, sizeof *hud);
     uint8_t *img[2];
     int w, h, stride;
     for (int style = 0; style < 2; style++) {
-        sc->render.style = style ? STYLE_SPHERES : STYLE_SURFACE;
-        overlay_clear(hud);
-        assert_int_equal(sph_film_draw(f, r, hud, s, NULL), 0);
-        assert_int_equal(render_finish(r), 0);
-        uint8_t *px = render_pixels(r, &w, &h, &stride);
+        d.sc->render.style = style ? STYLE_SPHERES : STYLE_SURFACE;
+        uint8_t *px = drawn_frame(&d, &w, &h, &stride);
         img[style] = malloc((size_t)stride * (size_t)h);
         memcpy(img[style], px, (size_t)stride * (size_t)h);
     }
@@ -625,12 +634,7 @@ static void test_surface_3d(void **state)
     assert_int_equal(bloat, 0);
     assert_true(lone);
     free(img[0]), free(img[1]);
-    free(hud);
-    render_destroy(r);
-    sph_film_destroy(f);
-    sph_destroy(s);
-    free(sc);
-    remove(scene);
+    drawn_close(&d, scene);
 }
 
 /* The two back-ends draw the same picture: a sphere, a translucent box,
