@@ -195,7 +195,7 @@ format:
 SCENES_INST  := $(wildcard scenes/*.scene)
 STUDIES_INST := $(wildcard scenes/studies/*.study)
 VERIFY_INST  := $(wildcard scenes/verification/*.scene)
-DOCS_INST    := $(wildcard docs/*.png)
+DOCS_INST    := $(wildcard docs/*.png docs/*.md)
 SHARE        := $(DESTDIR)$(DATADIR)/fluid
 INSTALLED    := $(DESTDIR)$(BINDIR)/fluid $(DESTDIR)$(MANDIR)/man1/fluid.1 \
                 $(addprefix $(SHARE)/,$(SCENES_INST) $(STUDIES_INST) $(VERIFY_INST)) \
