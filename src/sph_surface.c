@@ -51,10 +51,9 @@
  * on drop_2d within 2.4% of sigma / R, 20% without) but made the force
  * non-conservative: started near rest, the n = 2 mode of a drop grew by
  * itself as e^(9 t), and the oscillating drop rang 37% slow with a negative
- * damping.  Without it the same drop rings within 3.5% of Rayleigh's
- * period and decays within 4.7% of the set viscosity's rate, so the force
- * does no work of its own; the Laplace pressure inside the drops stays
- * within 6-10% of sigma / R.  Near a wall (a boundary particle within h)
+ * damping.  Without it the same drop rings within 3.5-9.1% of Rayleigh's
+ * period and keeps decaying, so the force does no work of its own (at a
+ * rate that is mostly numerical: README, "Verification").  Near a wall (a boundary particle within h)
  * the band is still smoothed: there the colour gradient mixes the liquid's
  * sum with the wall's, and unsmoothed the wetting drop of sessile_drop_2d
  * flung particles off its contact line and broke up by 0.9 s (make verify,
@@ -69,24 +68,32 @@
  * capillary waves resolved down to a particle spacing dx: dt <= 0.25
  * sqrt(rho0 dx^3 / (2 pi sigma)) (Brackbill et al., eq. 60; sph_dt_limits).
  * kernel_radius must be 3 spacings: with 2 the band is one particle thick.
- * Measured (make verify, DFSPH): the pressure inside the drops within 6-10%
- * of the Laplace jump; the surface force per area 11-20% low, the same
- * averaged over the last 20% of the run as in one step: a systematic
- * shortfall of the unsmoothed force, not its noise.  Its cause (stop 27):
- * the layer under the outermost one.  The drops settle in layers, and the
- * band's second layer has a colour gradient pointing out of the liquid
- * (away from the drop's centre: 24 of drop_2d's 156 band particles, 639 of
- * drop_3d's 5228, at the end of make verify's runs).  Those particles get an
- * outward force, and as neighbours they pull the outer layer's kappa down
- * (kappa r = 0.87 on drop_2d's outer ring).  Leaving them out of the band,
- * out of the outer layer's curvature only, or dividing by the signed band
- * integral (n_j . nh_i, not |n_j|) each brings both drops' force within
- * 1-10% and their pressure within 0-12%, but each changes the oscillating
- * drop's decay by more than its tolerance (most to an energy source: the
- * signed integral decays at gamma = -0.5, 0.0, 0.70, 1.50 /s for nu = 1,
- * 2, 4, 8e-5 m^2/s, Lamb's 2 n (n - 1) nu / R^2 being 0.41 ... 3.2), and
- * this file's decay does not follow the set viscosity either (README,
- * "Fluid properties"): not shipped until the force does no work of its own.
+ *
+ * Normals that face the wrong way.  The drops settle in layers, and in the
+ * layer under the outermost one the colour gradient of some particles
+ * points out of the liquid, against its band neighbours' (24 of drop_2d's
+ * 156 band particles, 639 of drop_3d's 5228, at the end of make verify's
+ * runs): the discrete colour gradient of a particle just inside a denser
+ * outer layer.  Such a normal is not a sample of the surface's normal
+ * field, and as a neighbour it pulled the outer layer's curvature down
+ * (kappa r = 0.87 on drop_2d's outer ring) and the drops' surface force per
+ * area 19-20% low.  So the curvature of a particle whose normal faces the
+ * right way leaves out the neighbours whose normal does not (facing: the
+ * sign of n_i . sum_j V_j W_ij n_j over the band), in the spirit of Morris's
+ * filter, which leaves poorly defined normals out of the curvature.  The
+ * particles themselves keep their force.  Measured on drop_2d at 24-48
+ * particles across (R = 10 mm, every 4): before, the surface force per area
+ * 0.3-20.4% low and the Laplace pressure 0.4-16.1% off, scattered with the
+ * packing (32 across failed both at 18.3% and 16.1%); with the filter 0.2-6.8%
+ * and 0.02-8.6%.  Tried and not shipped (stop 27): leaving those particles
+ * out of the band altogether (the oscillating drop then gained energy), or
+ * out of the band integral too (drop_2d's pressure 19% at 24 across), or
+ * dividing by the signed band integral (n_j . nh_i, not |n_j|: an energy
+ * source, the oscillating drop decaying at gamma = -0.5, 0.0, 0.70, 1.50 /s
+ * for nu = 1, 2, 4, 8e-5 m^2/s, Lamb's 2 n (n - 1) nu / R^2 being 0.41 ...
+ * 3.2).  With the filter the oscillating drop keeps decaying (no energy
+ * source), but at a rate the set viscosity does not set, as before it
+ * (README, "Verification").
  */
 #include <math.h>
 #include <stdlib.h>
@@ -113,8 +120,8 @@ int sph_surface_reserve(struct sph_surface *t, int n)
     if (n <= t->cap && t->n)
         return 0;
     int cap = n > 1024 ? n : 1024;
-    double **a[] = {&t->n, &t->u, &t->w, &t->kappa, &t->ks, &t->band, &t->near_wall};
-    const int width[] = {3, 3, 3, 1, 1, 1, 1};
+    double **a[] = {&t->n, &t->u, &t->w, &t->kappa, &t->ks, &t->band, &t->near_wall, &t->facing};
+    const int width[] = {3, 3, 3, 1, 1, 1, 1, 1};
     for (size_t q = 0; q < sizeof a / sizeof a[0]; q++) {
         double *x = realloc(*a[q], (size_t)cap * (size_t)width[q] * sizeof(double));
         if (!x)
@@ -128,7 +135,7 @@ int sph_surface_reserve(struct sph_surface *t, int n)
 void sph_surface_free(struct sph_surface *t)
 {
     free(t->n), free(t->u), free(t->w), free(t->kappa), free(t->ks), free(t->band);
-    free(t->near_wall);
+    free(t->near_wall), free(t->facing);
     memset(t, 0, sizeof *t);
 }
 
@@ -225,14 +232,55 @@ static void band_smooth(struct sph *s, const double *f, int w, double *out)
     }
 }
 
+/* t->facing (see the top, "Normals that face the wrong way"): 1 for a band
+ * particle whose colour gradient n_i has a positive component along the
+ * kernel-weighted mean of its band neighbours' sum_j V_j W_ij n_j, 0 for
+ * one whose n_i points against it; 1 outside the band. */
+static void facing(struct sph *s)
+{
+    const struct sph_particles *P = &s->P;
+    const struct grid *g = &s->grid;
+    const struct kernel *k = &s->kern;
+    const double *nv = s->surf.n;
+    double *out = s->surf.facing;
+    const int n = P->n, dim = s->prm.dim, per = sph_any_periodic(s);
+    const double m = s->prm.mass, h2 = k->h2, band2 = band_threshold2(s);
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; i++) {
+        out[i] = 1.0;
+        if (!in_band(nv, i, band2))
+            continue;
+        double mx = 0, my = 0, mz = 0;
+        struct nbrs f;
+        fluid_nbrs(s, i, &f);
+        FOR_NBRS(f, jj, j)
+        {
+            if (j == i || !in_band(nv, j, band2))
+                continue;
+            double dx, dy, dz;
+            SEPARATION(g, per, dim, P->x[i], P->y[i], P->z[i], P->x[j], P->y[j], P->z[j], dx,
+                       dy, dz);
+            double r2 = dx * dx + dy * dy + dz * dz;
+            if (!(r2 < h2))
+                continue;
+            double w = m / P->rho[j] * kernel_cubic(k, r2);
+            mx += w * nv[3 * j], my += w * nv[3 * j + 1], mz += w * nv[3 * j + 2];
+        }
+        if (mx * nv[3 * i] + my * nv[3 * i + 1] + mz * nv[3 * i + 2] < 0)
+            out[i] = 0.0;
+    }
+}
+
 /* kappa_i = -div nh_i (above) for the particles of the band, 0 elsewhere;
- * nh: the unit normals (3 per particle) */
+ * nh: the unit normals (3 per particle).  A particle whose normal faces
+ * the right way leaves out the neighbours whose normal does not. */
 static void curvature(struct sph *s, const double *nh)
 {
     const struct sph_particles *P = &s->P;
     const struct grid *g = &s->grid;
     const struct kernel *k = &s->kern;
     const double *nv = s->surf.n;
+    const double *fc = s->surf.facing;
     double *kap = s->surf.kappa;
     const int n = P->n, dim = s->prm.dim, per = sph_any_periodic(s);
     const double m = s->prm.mass, h2 = k->h2, band2 = band_threshold2(s);
@@ -241,6 +289,7 @@ static void curvature(struct sph *s, const double *nh)
         kap[i] = 0;
         if (!in_band(nv, i, band2))
             continue;
+        const int sure = fc[i] > 0; /* i's normal faces the right way */
         double hx = nh[3 * i], hy = nh[3 * i + 1], hz = nh[3 * i + 2];
         double G[9] = {0}, M[6] = {0}; /* G row-major; M (xx, yy, zz, xy, xz, yz) */
         double F = 0;                  /* sum w |d|^2 before the projection */
@@ -249,7 +298,7 @@ static void curvature(struct sph *s, const double *nh)
         fluid_nbrs(s, i, &f);
         FOR_NBRS(f, jj, j)
         {
-            if (j == i || !in_band(nv, j, band2))
+            if (j == i || !in_band(nv, j, band2) || (sure && !(fc[j] > 0)))
                 continue;
             double dx, dy, dz; /* x_i - x_j */
             SEPARATION(g, per, dim, P->x[i], P->y[i], P->z[i], P->x[j], P->y[j], P->z[j], dx,
@@ -376,6 +425,7 @@ double sph_surface_tension(struct sph *s)
     struct sph_surface *t = &s->surf;
     const int n = P->n;
     colour_gradient(s);
+    facing(s);
     /* the unit normals, smoothed near walls */
     memcpy(t->u, t->n, 3 * (size_t)n * sizeof *t->u);
     normalise(n, t->u);

@@ -149,6 +149,7 @@ struct sph_surface {
     double *u, *w;      /* the unit normals; scratch */
     double *kappa, *ks; /* the curvature; scratch */
     double *near_wall;  /* 1: a boundary particle within h (the band is smoothed there) */
+    double *facing;     /* 1: n agrees with its band neighbours' mean; 0: it points against it */
     int cap;
     double *band; /* the band's integral of |n| through the surface (sph_surface.c) */
 };
