@@ -60,8 +60,8 @@
  *                the numerical viscosity of a free-surface flow.
  *   contact_angle  a 2D square of liquid on a plate ([collider] plane, normal
  *                +y) with surface tension and no gravity spreads or rounds:
- *                the angle of its cap, 2 atan(2 H / W) from its contact width
- *                and height over the last 20% of the run (180 degrees once it
+ *                the angle of the circular cap with its area A and height H
+ *                (cap_shape) over the last 20% of the run (180 degrees once it
  *                has left the plate), against Young's cos theta = 2 a - 1,
  *                the angle the colour model implies for adhesion a (a wall
  *                counted as a liquid fraction a), within 15 degrees.
