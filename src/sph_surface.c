@@ -185,6 +185,37 @@ static void colour_gradient(struct sph *s)
     }
 }
 
+/* Over particle i's band neighbours j != i within h, in order: acc += V_j
+ * W_ij f_j for a field f of width w (1 or 3); returns ws + sum_j V_j W_ij. */
+static double band_sum(const struct sph *s, int i, const double *f, int w, double acc[3],
+                       double ws)
+{
+    const struct sph_particles *P = &s->P;
+    const struct grid *g = &s->grid;
+    const struct kernel *k = &s->kern;
+    const double *nv = s->surf.n;
+    const int dim = s->prm.dim, per = sph_any_periodic(s);
+    const double m = s->prm.mass, h2 = k->h2, band2 = band_threshold2(s);
+    struct nbrs fl;
+    fluid_nbrs(s, i, &fl);
+    FOR_NBRS(fl, jj, j)
+    {
+        if (j == i || !in_band(nv, j, band2))
+            continue;
+        double dx, dy, dz;
+        SEPARATION(g, per, dim, P->x[i], P->y[i], P->z[i], P->x[j], P->y[j], P->z[j], dx, dy,
+                   dz);
+        double r2 = dx * dx + dy * dy + dz * dz;
+        if (!(r2 < h2))
+            continue;
+        double wj = m / P->rho[j] * kernel_cubic(k, r2);
+        ws += wj;
+        for (int c = 0; c < w; c++)
+            acc[c] += wj * f[w * j + c];
+    }
+    return ws;
+}
+
 /* Weighted mean over particle i's band neighbours (itself included) of a
  * field f of width w (1 or 3) into out: sum V_j W_ij f_j / sum V_j W_ij,
  * for the particles of the band near a wall (t->near_wall); the others
@@ -192,11 +223,9 @@ static void colour_gradient(struct sph *s)
 static void band_smooth(struct sph *s, const double *f, int w, double *out)
 {
     const struct sph_particles *P = &s->P;
-    const struct grid *g = &s->grid;
-    const struct kernel *k = &s->kern;
     const double *nv = s->surf.n;
-    const int n = P->n, dim = s->prm.dim, per = sph_any_periodic(s);
-    const double m = s->prm.mass, h2 = k->h2, band2 = band_threshold2(s);
+    const int n = P->n;
+    const double m = s->prm.mass, band2 = band_threshold2(s);
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < n; i++) {
         double acc[3] = {0, 0, 0};
@@ -204,26 +233,10 @@ static void band_smooth(struct sph *s, const double *f, int w, double *out)
             for (int c = 0; c < w; c++)
                 acc[c] = f[w * i + c];
         } else if (in_band(nv, i, band2)) {
-            double ws = m / P->rho[i] * kernel_cubic(k, 0);
+            const double wi = m / P->rho[i] * kernel_cubic(&s->kern, 0);
             for (int c = 0; c < w; c++)
-                acc[c] = ws * f[w * i + c];
-            struct nbrs fl;
-            fluid_nbrs(s, i, &fl);
-            FOR_NBRS(fl, jj, j)
-            {
-                if (j == i || !in_band(nv, j, band2))
-                    continue;
-                double dx, dy, dz;
-                SEPARATION(g, per, dim, P->x[i], P->y[i], P->z[i], P->x[j], P->y[j], P->z[j],
-                           dx, dy, dz);
-                double r2 = dx * dx + dy * dy + dz * dz;
-                if (!(r2 < h2))
-                    continue;
-                double wj = m / P->rho[j] * kernel_cubic(k, r2);
-                ws += wj;
-                for (int c = 0; c < w; c++)
-                    acc[c] += wj * f[w * j + c];
-            }
+                acc[c] = wi * f[w * i + c];
+            const double ws = band_sum(s, i, f, w, acc, wi);
             for (int c = 0; c < w; c++)
                 acc[c] /= ws;
         }
@@ -233,40 +246,23 @@ static void band_smooth(struct sph *s, const double *f, int w, double *out)
 }
 
 /* t->facing (see the top, "Normals that face the wrong way"): 1 for a band
- * particle whose colour gradient n_i has a positive component along the
- * kernel-weighted mean of its band neighbours' sum_j V_j W_ij n_j, 0 for
- * one whose n_i points against it; 1 outside the band. */
+ * particle whose colour gradient n_i has a positive component along its
+ * band neighbours' kernel-weighted sum_j V_j W_ij n_j, 0 for one whose n_i
+ * points against it; 1 outside the band. */
 static void facing(struct sph *s)
 {
-    const struct sph_particles *P = &s->P;
-    const struct grid *g = &s->grid;
-    const struct kernel *k = &s->kern;
     const double *nv = s->surf.n;
     double *out = s->surf.facing;
-    const int n = P->n, dim = s->prm.dim, per = sph_any_periodic(s);
-    const double m = s->prm.mass, h2 = k->h2, band2 = band_threshold2(s);
+    const int n = s->P.n;
+    const double band2 = band_threshold2(s);
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < n; i++) {
         out[i] = 1.0;
         if (!in_band(nv, i, band2))
             continue;
-        double mx = 0, my = 0, mz = 0;
-        struct nbrs f;
-        fluid_nbrs(s, i, &f);
-        FOR_NBRS(f, jj, j)
-        {
-            if (j == i || !in_band(nv, j, band2))
-                continue;
-            double dx, dy, dz;
-            SEPARATION(g, per, dim, P->x[i], P->y[i], P->z[i], P->x[j], P->y[j], P->z[j], dx,
-                       dy, dz);
-            double r2 = dx * dx + dy * dy + dz * dz;
-            if (!(r2 < h2))
-                continue;
-            double w = m / P->rho[j] * kernel_cubic(k, r2);
-            mx += w * nv[3 * j], my += w * nv[3 * j + 1], mz += w * nv[3 * j + 2];
-        }
-        if (mx * nv[3 * i] + my * nv[3 * i + 1] + mz * nv[3 * i + 2] < 0)
+        double mv[3] = {0, 0, 0};
+        band_sum(s, i, nv, 3, mv, 0.0);
+        if (mv[0] * nv[3 * i] + mv[1] * nv[3 * i + 1] + mv[2] * nv[3 * i + 2] < 0)
             out[i] = 0.0;
     }
 }
