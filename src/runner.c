@@ -585,6 +585,10 @@ int runner_print_estimate(const struct scene *sc, const struct run_options *o, F
                     "cells, %.3g MB%s\n",
                     e.particles, e.boundary_particles, e.cells, e.bytes / 1e6,
                     rc ? " (too much: see the message above)" : "");
+    const struct sim_ops *ops = sc->scene.kind == SCENE_TOWER ? &tower_scene_ops : &sph_scene_ops;
+    char err[512];
+    if (!rc && ops->validate && (rc = ops->validate(sc, err, sizeof err)))
+        fprintf(stderr, "%s\n", err);
     return rc;
 }
 
@@ -683,6 +687,12 @@ int runner_run(const struct scene *sc, const struct run_options *o)
         return 2;
     R.sim = R.ops->create(sc, &R.o, R.err, sizeof R.err);
     if (!R.sim) {
+        /* the scene's fault (exit status 2), or the machine's (1) */
+        char why[sizeof R.err];
+        if (R.ops->validate && R.ops->validate(sc, why, sizeof why) == 2) {
+            fprintf(stderr, "%s\n", why);
+            return 2;
+        }
         fprintf(stderr, "fluid: %s: %s\n", sc->path, R.err);
         return 1;
     }

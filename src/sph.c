@@ -1617,10 +1617,10 @@ void sph_stats(const struct sph *s, const double *probe_lo, const double *probe_
     st->min_pair_distance = s->min_pair_distance;
 }
 
-void sph_filter(struct sph *s, int (*keep)(const struct sph *, const double x[3], const void *),
-                const void *ctx)
+int sph_filter(struct sph *s, int first,
+               int (*keep)(const struct sph *, const double x[3], const void *), const void *ctx)
 {
-    compact(s, 0, keep, ctx);
+    return compact(s, first, keep, ctx) - first;
 }
 
 

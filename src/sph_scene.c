@@ -199,8 +199,11 @@ static void scene_domain(const struct scene *sc, const struct sph_params *prm, d
     }
 }
 
-struct sph *sph_create_from_scene(const struct scene *sc, char *err, size_t cap)
+struct sph *sph_create_from_scene(const struct scene *sc, char *err, size_t cap,
+                                  int *bad_scene)
 {
+    if (bad_scene)
+        *bad_scene = 0;
     struct sph_params prm;
     sph_params_from_scene(&prm, sc);
     int dim = prm.dim;
@@ -229,6 +232,21 @@ struct sph *sph_create_from_scene(const struct scene *sc, char *err, size_t cap)
             sph_destroy(s);
             return NULL;
         }
+        /* Lattice points inside a solid collider are not fluid; a block
+         * with none left is a mistake in the scene (a container's inside
+         * and outside swapped, a block in a wall), not a run to make. */
+        int lattice = s->P.n - first;
+        if (lattice > 0 && sph_filter(s, first, outside_solids, NULL) == 0) {
+            snprintf(err, cap,
+                     "%s:%d: block: expected some of its %d lattice points in the fluid, got "
+                     "every one inside a collider's solid (is the block inside the walls, and "
+                     "a container's collider.inside = true?)",
+                     sc->path, b->line, lattice);
+            if (bad_scene)
+                *bad_scene = 1;
+            sph_destroy(s);
+            return NULL;
+        }
         if (b->taylor_green > 0)
             add_taylor_green(s, first, b);
         if (b->strain_rate != 0) {
@@ -240,10 +258,10 @@ struct sph *sph_create_from_scene(const struct scene *sc, char *err, size_t cap)
         if (!isnan(b->viscosity))
             sph_set_viscosity(s, first, s->P.n, b->viscosity);
     }
-    /* Lattice points inside a solid collider are not fluid. */
-    sph_filter(s, outside_solids, NULL);
     if (s->P.n == 0) {
-        snprintf(err, cap, "no fluid: every [block] lattice point is inside a collider");
+        snprintf(err, cap, "%s: no fluid: expected at least one [block]", sc->path);
+        if (bad_scene)
+            *bad_scene = 1;
         sph_destroy(s);
         return NULL;
     }
@@ -288,7 +306,7 @@ static void *sph_scene_create(const struct scene *sc, const struct run_options *
     }
     ss->sc = sc;
     ss->opt = o;
-    ss->s = sph_create_from_scene(sc, err, cap);
+    ss->s = sph_create_from_scene(sc, err, cap, NULL);
     if (!ss->s) {
         free(ss);
         return NULL;
@@ -672,6 +690,14 @@ static int sph_scene_nsamples(void *self)
 /* Before anything is allocated: the particles the blocks make, the cells
  * of the grid over the domain, the boundary particles of the colliders'
  * surfaces (layers down to h), and the bytes of all three. */
+static int sph_scene_validate(const struct scene *sc, char *err, size_t cap)
+{
+    int bad_scene;
+    struct sph *s = sph_create_from_scene(sc, err, cap, &bad_scene);
+    sph_destroy(s);
+    return bad_scene ? 2 : 0;
+}
+
 static void sph_scene_estimate(const struct scene *sc, struct run_estimate *e)
 {
     struct sph_params prm;
@@ -840,6 +866,7 @@ const struct sim_ops sph_scene_ops = {
     .plots = sph_scene_plots,
     .warning = sph_scene_warning,
     .estimate = sph_scene_estimate,
+    .validate = sph_scene_validate,
     .save = sph_scene_save,
     .load = sph_scene_load,
 };

@@ -626,7 +626,7 @@ static int case_standing_wave(const struct scene *sc, struct sph *s, struct veri
         return -2;
     }
     const struct wave_cut cut = {lo[0], L, hi[1], H / 12};
-    sph_filter(s, below_wave, &cut);
+    sph_filter(s, 0, below_wave, &cut);
     const struct sph_particles *P = &s->P;
     const double k = M_PI / L, omega = sqrt(g * k * tanh(k * H)), period = 2 * M_PI / omega;
     const double T = sc->scene.duration, xm = lo[0] + 0.5 * L;
@@ -797,9 +797,10 @@ int verify_scene(const char *path, const char *const *sets, int nsets, struct ve
                  path);
         goto done;
     }
-    s = sph_create_from_scene(sc, err, errcap);
+    int bad_scene;
+    s = sph_create_from_scene(sc, err, errcap, &bad_scene);
     if (!s) {
-        rc = -1;
+        rc = bad_scene ? -2 : -1;
         goto done;
     }
     switch (sc->verify.kind) {

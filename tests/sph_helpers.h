@@ -27,7 +27,7 @@ static inline struct sph *scene_sim(const char *text, struct scene *sc)
         fail();
     }
     char e2[512];
-    struct sph *s = sph_create_from_scene(sc, e2, sizeof e2);
+    struct sph *s = sph_create_from_scene(sc, e2, sizeof e2, NULL);
     if (!s)
         print_error("%s\n", e2);
     assert_non_null(s);

@@ -48,6 +48,38 @@ static void test_bad_scene_exits_2_and_writes_nothing(void **state)
     rmdir(dir);
 }
 
+/* A block whose every lattice point lies in a collider's solid (here a
+ * box container written with inside = false, so that its inside is the
+ * solid) is a bad scene: check and run both say where, with status 2, and
+ * the run writes nothing.  Before, check passed it and the run failed with
+ * status 1 and no line to look at. */
+static void test_block_in_a_solid_is_a_bad_scene(void **state)
+{
+    (void)state;
+    char scene[256], dir[128], out[300], err[4096], want[512];
+    write_temp(scene, sizeof scene, ".scene",
+               "[scene]\nname = walled_in\nkind = sph\ndim = 2\nduration = 0.01\n"
+               "[fluid]\nparticle_spacing = 0.02\n"
+               "[block]\nmin = 0.1 0.1\nmax = 0.3 0.3\n"
+               "[collider]\nshape = box\ninside = false\nmin = 0 0\nmax = 0.6 0.6\n");
+    snprintf(want, sizeof want,
+             "%s:8: block: expected some of its 100 lattice points in the fluid, got every one "
+             "inside a collider's solid (is the block inside the walls, and a container's "
+             "collider.inside = true?)\n",
+             scene);
+    assert_int_equal(run_fluid(err, sizeof err, "check", scene, NULL), 2);
+    assert_string_equal(err, want);
+    temp_dir(dir, sizeof dir);
+    snprintf(out, sizeof out, "%s/run", dir);
+    assert_int_equal(run_fluid(err, sizeof err, "run", scene, "-o", out, "--quiet", NULL), 2);
+    assert_string_equal(err, want);
+    assert_false(path_exists(out));
+    assert_int_equal(
+        run_fluid(err, sizeof err, "check", scene, "--set", "collider.inside=true", NULL), 0);
+    remove(scene);
+    rmdir(dir);
+}
+
 static void test_tower_run_outputs(void **state)
 {
     (void)state;
@@ -209,6 +241,7 @@ int main(void)
         cmocka_unit_test(test_help_version),
         cmocka_unit_test(test_readme_keys_current),
         cmocka_unit_test(test_bad_scene_exits_2_and_writes_nothing),
+        cmocka_unit_test(test_block_in_a_solid_is_a_bad_scene),
         cmocka_unit_test(test_tower_run_outputs),
         cmocka_unit_test(test_tower_film),
         cmocka_unit_test(test_verify_solver_rows),

@@ -419,7 +419,7 @@ static void drawn_open(struct drawn *d, const char *path)
     d->sc = calloc(1, sizeof *d->sc);
     assert_non_null(d->sc);
     assert_int_equal(scene_load(d->sc, path, NULL, 0, &e), 0);
-    d->s = sph_create_from_scene(d->sc, err, sizeof err);
+    d->s = sph_create_from_scene(d->sc, err, sizeof err, NULL);
     assert_non_null(d->s);
     d->f = sph_film_create(d->sc, d->s);
     d->r = render_create(640, 360, 1, err, sizeof err);

@@ -167,7 +167,7 @@ static void test_adhesion_spreads(void **state)
         struct scene_error se;
         assert_int_equal(scene_load(&sc, path, sets, 1, &se), 0);
         char err[512];
-        struct sph *s = sph_create_from_scene(&sc, err, sizeof err);
+        struct sph *s = sph_create_from_scene(&sc, err, sizeof err, NULL);
         assert_non_null(s);
         assert_int_equal(sph_advance(s, 0.5, err, sizeof err), 0);
         width[a] = contact_width(s);

@@ -380,10 +380,10 @@ struct sph_stats {
 void sph_stats(const struct sph *s, const double *probe_lo, const double *probe_hi,
                struct sph_stats *st);
 
-/* Remove the particles for which keep(s, x, ctx) is 0 (before the first
- * step). */
-void sph_filter(struct sph *s, int (*keep)(const struct sph *, const double x[3], const void *),
-                const void *ctx);
+/* Remove the particles from `first` on for which keep(s, x, ctx) is 0
+ * (before the first step); returns how many are left from `first` on. */
+int sph_filter(struct sph *s, int first,
+               int (*keep)(const struct sph *, const double x[3], const void *), const void *ctx);
 
 /* Bytes of heap per particle capacity (particle arrays + grid). */
 double sph_bytes_per_particle(const struct sph *s);

@@ -23,7 +23,10 @@ void collider_from_scene(struct collider *c, const struct scene_collider *s, int
 
 /* The whole scene: parameters, colliders, sinks, domain, blocks (with their
  * velocity fields); lattice points inside solids removed.  NULL with err
- * set on failure. */
-struct sph *sph_create_from_scene(const struct scene *sc, char *err, size_t cap);
+ * set on failure; *bad_scene (if not NULL) is then 1 when the scene itself
+ * is at fault (a [block] with every lattice point inside a solid: exit
+ * status 2, like any bad scene), 0 when the machine is (memory). */
+struct sph *sph_create_from_scene(const struct scene *sc, char *err, size_t cap,
+                                  int *bad_scene);
 
 #endif
