@@ -679,17 +679,22 @@ static double cap_shape(double theta, void *p)
  * and which a cap near 180 degrees hardly has); 180 degrees once the
  * liquid has left the plate (no particle within 1.5 spacings of it) or is
  * as tall as a disc of its area. */
+static int touching_plate(const struct sph *s, const struct collider *plate)
+{
+    for (int i = 0; i < s->P.n; i++)
+        if (s->P.y[i] - plate->d < 1.5 * s->prm.spacing)
+            return 1;
+    return 0;
+}
+
 static double cap_angle(const struct sph *s, const struct collider *plate)
 {
     const struct sph_particles *P = &s->P;
     const double sp = s->prm.spacing, y0 = plate->d;
     double top = -HUGE_VAL;
-    int touching = 0;
-    for (int i = 0; i < P->n; i++) {
+    for (int i = 0; i < P->n; i++)
         top = fmax(top, P->y[i]);
-        touching |= P->y[i] - y0 < 1.5 * sp;
-    }
-    if (!touching)
+    if (!touching_plate(s, plate))
         return 180.0;
     double H = top + 0.5 * sp - y0, q = P->n * sp * sp / (H * H);
     if (!(q > M_PI / 4))
@@ -720,11 +725,17 @@ static int case_contact_angle(const struct scene *sc, struct sph *s, struct veri
         return -2;
     }
     const double T = sc->scene.duration, t0 = 0.8 * T, a = plate->adhesion;
+    const int n0 = s->P.n;
     if (run_to(s, t0, err, cap))
         return -1;
     double sum = 0;
     for (int k = 1; k <= SNAPSHOTS; k++) {
         if (run_to(s, t0 + (T - t0) * k / SNAPSHOTS, err, cap))
+            return -1;
+        /* the cap's area is its particles': a drop on the plate that lost
+         * some (a film that ran off its end, a splash) has no angle to
+         * read; one that left the plate reads 180 degrees, wherever it went */
+        if (touching_plate(s, plate) && drop_shed(s, n0, "contact angle", err, cap))
             return -1;
         sum += cap_angle(s, plate);
     }
