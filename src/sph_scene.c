@@ -687,9 +687,9 @@ static int sph_scene_nsamples(void *self)
     return ((struct sph_scene *)self)->nframes;
 }
 
-/* Before anything is allocated: the particles the blocks make, the cells
- * of the grid over the domain, the boundary particles of the colliders'
- * surfaces (layers down to h), and the bytes of all three. */
+/* The sim_ops validate hook: build the fluid and throw it away; 2 when the
+ * scene is at fault (sph_create_from_scene's bad_scene), 0 otherwise (a
+ * lack of memory is for the run itself to report). */
 static int sph_scene_validate(const struct scene *sc, char *err, size_t cap)
 {
     int bad_scene;
@@ -698,6 +698,9 @@ static int sph_scene_validate(const struct scene *sc, char *err, size_t cap)
     return bad_scene ? 2 : 0;
 }
 
+/* Before anything is allocated: the particles the blocks make, the cells
+ * of the grid over the domain, the boundary particles of the colliders'
+ * surfaces (layers down to h), and the bytes of all three. */
 static void sph_scene_estimate(const struct scene *sc, struct run_estimate *e)
 {
     struct sph_params prm;

@@ -672,13 +672,7 @@ static double cap_shape(double theta, void *p)
     return (theta - sin(theta) * c) / ((1 - c) * (1 - c)) - q;
 }
 
-/* contact_angle (see the top): the angle of the circular cap with the
- * liquid's area A (particles times spacing^2) and height H above the plate
- * (the highest particle plus half a spacing), the drop-shape reading that
- * needs no contact width (which the particles resolve only to a spacing,
- * and which a cap near 180 degrees hardly has); 180 degrees once the
- * liquid has left the plate (no particle within 1.5 spacings of it) or is
- * as tall as a disc of its area. */
+/* Some liquid within 1.5 spacings of the plate (a plane y = d). */
 static int touching_plate(const struct sph *s, const struct collider *plate)
 {
     for (int i = 0; i < s->P.n; i++)
@@ -687,6 +681,13 @@ static int touching_plate(const struct sph *s, const struct collider *plate)
     return 0;
 }
 
+/* contact_angle (see the top): the angle of the circular cap with the
+ * liquid's area A (particles times spacing^2) and height H above the plate
+ * (the highest particle plus half a spacing), the drop-shape reading that
+ * needs no contact width (which the particles resolve only to a spacing,
+ * and which a cap near 180 degrees hardly has); 180 degrees once the
+ * liquid has left the plate (no particle within 1.5 spacings of it) or is
+ * as tall as a disc of its area. */
 static double cap_angle(const struct sph *s, const struct collider *plate)
 {
     const struct sph_particles *P = &s->P;

@@ -155,6 +155,26 @@ static void test_contact_angle(void **state)
     assert_double_equal(r[0].analytic, 0.0, 1e-9);
 }
 
+/* The angle is read from the cap's particles, so a drop that is still on
+ * the plate but has lost some of them has none: the wetting cap spreads to
+ * about 25 mm, and in a domain 12 mm wide it runs off both ends (measured
+ * over 0.8 s: 127 of its 256 particles by 0.66 s, the first reading).  The case fails with the reason instead
+ * of reading an angle from what is left (before: Mueller's wetting drop
+ * read 44 degrees from 7 of its 256 particles in make verify). */
+static void test_contact_angle_lost_liquid(void **state)
+{
+    (void)state;
+    struct verify_row r[VERIFY_MAX_ROWS];
+    char err[768];
+    const char *sets[] = {"scene.duration=0.8", "domain.min=-0.006 -0.005",
+                          "domain.max=0.006 0.02"};
+    int n = verify_scene("scenes/verification/contact_angle_wetting_2d.scene", sets, 3, r,
+                         VERIFY_MAX_ROWS, err, sizeof err);
+    assert_int_equal(n, -1);
+    assert_non_null(strstr(err, "the drop shed"));
+    assert_non_null(strstr(err, "no contact angle to measure"));
+}
+
 /* Taylor-Green at Re = 100 with dfsph at 50 x 50 (the shipped scene has
  * 200 x 200) over its first 0.3 s, while the particles still sit near
  * their lattice: with
@@ -204,6 +224,7 @@ int main(void)
         cmocka_unit_test(test_standing_wave),
         cmocka_unit_test(test_swings),
         cmocka_unit_test(test_contact_angle),
+        cmocka_unit_test(test_contact_angle_lost_liquid),
         cmocka_unit_test(test_taylor_green_closed),
         cmocka_unit_test(test_not_a_case),
     };
