@@ -587,8 +587,13 @@ int runner_print_estimate(const struct scene *sc, const struct run_options *o, F
                     rc ? " (too much: see the message above)" : "");
     const struct sim_ops *ops = sc->scene.kind == SCENE_TOWER ? &tower_scene_ops : &sph_scene_ops;
     char err[512];
-    if (!rc && ops->validate && (rc = ops->validate(sc, err, sizeof err)))
+    double built = -1;
+    if (!rc && ops->validate && (rc = ops->validate(sc, err, sizeof err, &built)))
         fprintf(stderr, "%s\n", err);
+    else if (!rc && built >= 0 && built != e.particles)
+        fprintf(fp, "built: %.0f fluid particles (%.0f of the blocks' lattice points lie inside "
+                    "solids)\n",
+                built, e.particles - built);
     return rc;
 }
 
@@ -689,7 +694,7 @@ int runner_run(const struct scene *sc, const struct run_options *o)
     if (!R.sim) {
         /* the scene's fault (exit status 2), or the machine's (1) */
         char why[sizeof R.err];
-        if (R.ops->validate && R.ops->validate(sc, why, sizeof why) == 2) {
+        if (R.ops->validate && R.ops->validate(sc, why, sizeof why, NULL) == 2) {
             fprintf(stderr, "%s\n", why);
             return 2;
         }

@@ -690,10 +690,12 @@ static int sph_scene_nsamples(void *self)
 /* The sim_ops validate hook: build the fluid and throw it away; 2 when the
  * scene is at fault (sph_create_from_scene's bad_scene), 0 otherwise (a
  * lack of memory is for the run itself to report). */
-static int sph_scene_validate(const struct scene *sc, char *err, size_t cap)
+static int sph_scene_validate(const struct scene *sc, char *err, size_t cap, double *particles)
 {
     int bad_scene;
     struct sph *s = sph_create_from_scene(sc, err, cap, &bad_scene);
+    if (particles)
+        *particles = s ? s->P.n : -1;
     sph_destroy(s);
     return bad_scene ? 2 : 0;
 }

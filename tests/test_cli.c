@@ -76,6 +76,22 @@ static void test_block_in_a_solid_is_a_bad_scene(void **state)
     assert_false(path_exists(out));
     assert_int_equal(
         run_fluid(err, sizeof err, "check", scene, "--set", "collider.inside=true", NULL), 0);
+    /* a block that overlaps the walls is fine, and check says how much of
+     * it is fluid: 0.1..0.9 x 0.1..0.3 at 0.02 is 40 x 10 lattice points,
+     * the 15 columns beyond x = 0.6 inside the box's walls */
+    const char *bin = getenv("FLUID_BIN") ? getenv("FLUID_BIN") : "build/fluid";
+    char cmd[600], text[4096];
+    snprintf(cmd, sizeof cmd,
+             "'%s' check '%s' --set collider.inside=true --set 'block.max=0.9 0.3' 2>&1", bin,
+             scene);
+    FILE *p = popen(cmd, "r");
+    assert_non_null(p);
+    size_t n = fread(text, 1, sizeof text - 1, p);
+    text[n] = '\0';
+    assert_int_equal(pclose(p), 0);
+    assert_non_null(strstr(text, "resources (estimated): 400 particles"));
+    assert_non_null(strstr(text, "built: 250 fluid particles (150 of the blocks' lattice points "
+                                "lie inside solids)"));
     remove(scene);
     rmdir(dir);
 }

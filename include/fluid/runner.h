@@ -94,10 +94,11 @@ struct sim_ops {
     /* The resources of a scene, before create (NULL: negligible). */
     void (*estimate)(const struct scene *sc, struct run_estimate *e);
     /* What only building the scene can tell (a [block] with no fluid in
-     * it): 0, or 2 with a "file:line: ..." reason in err.  fluid check runs
-     * it; a run whose create fails runs it to choose its exit status.  May
-     * be NULL. */
-    int (*validate)(const struct scene *sc, char *err, size_t cap);
+     * it): 0, with the particles built in *particles when it is not NULL
+     * (-1: not built, for want of memory), or 2 with a "file:line: ..."
+     * reason in err.  fluid check runs it; a run whose create fails runs it
+     * to choose its exit status.  May be NULL. */
+    int (*validate)(const struct scene *sc, char *err, size_t cap, double *particles);
 };
 
 extern const struct sim_ops tower_scene_ops;
