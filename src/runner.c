@@ -591,8 +591,8 @@ int runner_print_estimate(const struct scene *sc, const struct run_options *o, F
     if (!rc && ops->validate && (rc = ops->validate(sc, err, sizeof err, &built)))
         fprintf(stderr, "%s\n", err);
     else if (!rc && built >= 0 && built != e.particles)
-        fprintf(fp, "built: %.0f fluid particles (%.0f of the blocks' lattice points lie inside "
-                    "solids)\n",
+        fprintf(fp, "built: %.0f fluid particles (%.0f of the estimate's lattice points lie "
+                    "outside a ball block or inside a solid)\n",
                 built, e.particles - built);
     return rc;
 }

@@ -90,8 +90,8 @@ static void test_block_in_a_solid_is_a_bad_scene(void **state)
     text[n] = '\0';
     assert_int_equal(pclose(p), 0);
     assert_non_null(strstr(text, "resources (estimated): 400 particles"));
-    assert_non_null(strstr(text, "built: 250 fluid particles (150 of the blocks' lattice points "
-                                "lie inside solids)"));
+    assert_non_null(strstr(text, "built: 250 fluid particles (150 of the estimate's lattice "
+                                "points lie outside a ball block or inside a solid)"));
     remove(scene);
     rmdir(dir);
 }
