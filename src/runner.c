@@ -546,9 +546,15 @@ static double memory_allowed(const struct run_options *o, const char **what)
     return (double)sysconf(_SC_PHYS_PAGES) * (double)sysconf(_SC_PAGESIZE);
 }
 
+/* The scene kind's plug-in. */
+static const struct sim_ops *kind_ops(const struct scene *sc)
+{
+    return sc->scene.kind == SCENE_TOWER ? &tower_scene_ops : &sph_scene_ops;
+}
+
 static void estimate(const struct scene *sc, struct run_estimate *e)
 {
-    const struct sim_ops *ops = sc->scene.kind == SCENE_TOWER ? &tower_scene_ops : &sph_scene_ops;
+    const struct sim_ops *ops = kind_ops(sc);
     memset(e, 0, sizeof *e);
     if (ops->estimate)
         ops->estimate(sc, e);
@@ -585,7 +591,7 @@ int runner_print_estimate(const struct scene *sc, const struct run_options *o, F
                     "cells, %.3g MB%s\n",
                     e.particles, e.boundary_particles, e.cells, e.bytes / 1e6,
                     rc ? " (too much: see the message above)" : "");
-    const struct sim_ops *ops = sc->scene.kind == SCENE_TOWER ? &tower_scene_ops : &sph_scene_ops;
+    const struct sim_ops *ops = kind_ops(sc);
     char err[512];
     double built = -1;
     if (!rc && ops->validate && (rc = ops->validate(sc, err, sizeof err, &built)))
@@ -604,7 +610,7 @@ static int run_init(struct run *R, const struct scene *sc, const struct run_opti
 {
     memset(R, 0, sizeof *R);
     R->sc = sc;
-    R->ops = sc->scene.kind == SCENE_TOWER ? &tower_scene_ops : &sph_scene_ops;
+    R->ops = kind_ops(sc);
     R->o = *o;
     R->wall0 = util_now();
     R->last_ckpt = R->wall0;

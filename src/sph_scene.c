@@ -234,14 +234,21 @@ struct sph *sph_create_from_scene(const struct scene *sc, char *err, size_t cap,
         }
         /* Lattice points inside a solid collider are not fluid; a block
          * with none left is a mistake in the scene (a container's inside
-         * and outside swapped, a block in a wall), not a run to make. */
+         * and outside swapped, a block in a wall, a ball smaller than the
+         * spacing), not a run to make. */
         int lattice = s->P.n - first;
-        if (lattice > 0 && sph_filter(s, first, outside_solids, NULL) == 0) {
-            snprintf(err, cap,
-                     "%s:%d: block: expected some of its %d lattice points in the fluid, got "
-                     "every one inside a collider's solid (is the block inside the walls, and "
-                     "a container's collider.inside = true?)",
-                     sc->path, b->line, lattice);
+        if ((lattice > 0 ? sph_filter(s, first, outside_solids, NULL) : 0) == 0) {
+            if (lattice > 0)
+                snprintf(err, cap,
+                         "%s:%d: block: expected some of its %d lattice points in the fluid, got "
+                         "every one inside a collider's solid (is the block inside the walls, "
+                         "and a container's collider.inside = true?)",
+                         sc->path, b->line, lattice);
+            else
+                snprintf(err, cap,
+                         "%s:%d: block.radius: expected a ball that holds a lattice point "
+                         "(about half of fluid.particle_spacing, %g m, or more), got %g m",
+                         sc->path, b->line, 0.5 * prm.spacing, b->radius);
             if (bad_scene)
                 *bad_scene = 1;
             sph_destroy(s);
@@ -258,14 +265,7 @@ struct sph *sph_create_from_scene(const struct scene *sc, char *err, size_t cap,
         if (!isnan(b->viscosity))
             sph_set_viscosity(s, first, s->P.n, b->viscosity);
     }
-    if (s->P.n == 0) {
-        snprintf(err, cap, "%s: no fluid: expected at least one [block]", sc->path);
-        if (bad_scene)
-            *bad_scene = 1;
-        sph_destroy(s);
-        return NULL;
-    }
-    return s;
+    return s; /* every block left some fluid, and the scene has one (scene.c) */
 }
 
 /* ---- the scene kind --------------------------------------------------------- */

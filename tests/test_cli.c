@@ -92,6 +92,12 @@ static void test_block_in_a_solid_is_a_bad_scene(void **state)
     assert_non_null(strstr(text, "resources (estimated): 400 particles"));
     assert_non_null(strstr(text, "built: 250 fluid particles (150 of the estimate's lattice "
                                 "points lie outside a ball block or inside a solid)"));
+    /* a ball smaller than the spacing holds no lattice point: said as such */
+    assert_int_equal(run_fluid(err, sizeof err, "check", scene, "--set", "collider.inside=true",
+                               "--set", "block.shape=ball", "--set", "block.center=0.2 0.2",
+                               "--set", "block.radius=0.001", NULL),
+                     2);
+    assert_non_null(strstr(err, ":8: block.radius: expected a ball that holds a lattice point"));
     remove(scene);
     rmdir(dir);
 }
