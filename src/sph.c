@@ -1558,7 +1558,7 @@ void sph_stats(const struct sph *s, const double *probe_lo, const double *probe_
     st->particles = P->n;
     st->front_x = -HUGE_VAL;
     double m = s->prm.mass, rho0 = s->prm.rho0;
-    double full = 0.9 * s->lattice_neighbours, err_sum = 0, v2max = 0;
+    double full = 0.9 * s->lattice_neighbours, err_sum = 0, v2max = 0, comp_sum = 0;
     long nfull = 0, nb = 0, nbb = 0;
     int dim = s->prm.dim;
     /* level: equivalent flat-surface height from the particle volume in the
@@ -1593,6 +1593,9 @@ void sph_stats(const struct sph *s, const double *probe_lo, const double *probe_
         /* full support: its fluid neighbours plus the share of the kernel
          * the walls cover (rho_wall / rho0 of a lattice's neighbours), so
          * that particles at walls, corners and edges count too */
+        double c = fmax(P->rho[i] - rho0, 0.0) / rho0;
+        st->compression_max = fmax(st->compression_max, c);
+        comp_sum += c;
         if (sup >= full) {
             double e = fabs(P->rho[i] - rho0) / rho0;
             st->density_error_max = fmax(st->density_error_max, e);
@@ -1609,6 +1612,7 @@ void sph_stats(const struct sph *s, const double *probe_lo, const double *probe_
     }
     st->v_max = sqrt(v2max);
     st->density_error_mean = nfull ? err_sum / nfull : 0;
+    st->compression_mean = P->n ? comp_sum / P->n : 0;
     st->mean_neighbours = P->n ? (double)nb / P->n : 0;
     st->mean_boundary_neighbours = P->n ? (double)nbb / P->n : 0;
     if (P->n == 0 || st->front_x == -HUGE_VAL)

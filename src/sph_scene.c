@@ -39,7 +39,7 @@
 enum {
     C_T, C_DT, C_STEPS, C_KE, C_DERR_MAX, C_DERR_MEAN, C_VMAX, C_FRONT, C_LEVEL, C_OUTFLOW,
     C_PARTICLES, C_REMOVED, C_TANK_VOLUME, C_Q, C_H_TOR, C_Q_TOR, C_JET_X, C_JET_SPEED,
-    C_JET_ANGLE, C_DENS_IT, C_DIV_IT, C_DENS_ERR, C_DIV_ERR, C_VISC_IT, C_NCOLS
+    C_JET_ANGLE, C_DENS_IT, C_DIV_IT, C_DENS_ERR, C_DIV_ERR, C_VISC_IT, C_COMP_MAX, C_COMP_MEAN, C_NCOLS
 };
 
 static const char *const sph_columns[C_NCOLS] = {
@@ -47,7 +47,7 @@ static const char *const sph_columns[C_NCOLS] = {
     "front_x", "level", "outflow_volume", "particles", "removed", "tank_volume", "q",
     "h_torricelli", "q_torricelli", "jet_x", "jet_speed", "jet_angle", "density_iterations",
     "divergence_iterations", "density_solve_error", "divergence_solve_error",
-    "viscosity_iterations"};
+    "viscosity_iterations", "compression_max", "compression_mean"};
 
 /* ---- scene -> solver ------------------------------------------------------- */
 
@@ -279,6 +279,7 @@ struct sph_scene {
     double wall0;
     double derr_max_run; /* over the samples */
     double derr_mean_sum; /* sum over the samples of the mean density error */
+    double comp_max_run, comp_mean_sum; /* the same of the compression */
     double mean_nb_sum;
     int nsamples_taken;
     double dens_it_sum, div_it_sum; /* dfsph iterations over the samples */
@@ -409,6 +410,8 @@ static int sph_scene_sample(void *self, double *row, char *err, size_t cap)
     row[C_KE] = st.kinetic_energy;
     row[C_DERR_MAX] = st.density_error_max;
     row[C_DERR_MEAN] = st.density_error_mean;
+    row[C_COMP_MAX] = st.compression_max;
+    row[C_COMP_MEAN] = st.compression_mean;
     row[C_VMAX] = st.v_max;
     row[C_FRONT] = st.front_x;
     row[C_LEVEL] = st.level;
@@ -439,9 +442,12 @@ static int sph_scene_sample(void *self, double *row, char *err, size_t cap)
         ss->div_it_sum += d->divergence_iterations;
         ss->dfsph_samples++;
     }
-    if (ss->s->t > 0)
+    if (ss->s->t > 0) {
         ss->derr_max_run = fmax(ss->derr_max_run, st.density_error_max);
+        ss->comp_max_run = fmax(ss->comp_max_run, st.compression_max);
+    }
     ss->derr_mean_sum += st.density_error_mean;
+    ss->comp_mean_sum += st.compression_mean;
     ss->mean_nb_sum += st.mean_neighbours;
     ss->nsamples_taken++;
     if (ss->opt->vtk && ss->opt->outdir_resolved) {
@@ -532,6 +538,9 @@ static void sph_scene_summary(void *self, cJSON *root)
     /* the time average of the mean over the particles: the compressibility */
     record_json_add(root, "density_error_mean",
                     ss->nsamples_taken ? ss->derr_mean_sum / ss->nsamples_taken : NAN);
+    record_json_add(root, "compression_max", ss->comp_max_run);
+    record_json_add(root, "compression_mean",
+                    ss->nsamples_taken ? ss->comp_mean_sum / ss->nsamples_taken : NAN);
     record_json_add(root, "t_front_far", ss->t_front_far);
     if (ss->sc->verify.kind == VERIFY_DAM_BREAK) {
         record_json_add(root, "front_error_koshizuka_oka", ss->front_err[0]);
@@ -810,6 +819,8 @@ static int sph_scene_save(void *self, struct ckpt *c)
     CKPT_PUT(c, ss->particles0);
     CKPT_PUT(c, ss->derr_max_run);
     CKPT_PUT(c, ss->derr_mean_sum);
+    CKPT_PUT(c, ss->comp_max_run);
+    CKPT_PUT(c, ss->comp_mean_sum);
     CKPT_PUT(c, ss->mean_nb_sum);
     CKPT_PUT(c, ss->nsamples_taken);
     CKPT_PUT(c, ss->t_front_far);
@@ -831,6 +842,8 @@ static int sph_scene_load(void *self, struct ckpt *c)
     CKPT_GET(c, ss->particles0);
     CKPT_GET(c, ss->derr_max_run);
     CKPT_GET(c, ss->derr_mean_sum);
+    CKPT_GET(c, ss->comp_max_run);
+    CKPT_GET(c, ss->comp_mean_sum);
     CKPT_GET(c, ss->mean_nb_sum);
     CKPT_GET(c, ss->nsamples_taken);
     CKPT_GET(c, ss->t_front_far);

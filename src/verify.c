@@ -9,7 +9,9 @@
  *                fit extrapolated to the floor) against rho0 g H with H =
  *                N s^d / floor area, the density of the particles within 1.5
  *                spacings of every submerged corner and edge of the box
- *                against rho0, and the smallest fluid-fluid distance.
+ *                against rho0, the smallest fluid-fluid distance, and the
+ *                mean compression max(rho - rho0, 0) / rho0 over every
+ *                particle against 0.1% (TANK_COMPRESSION).
  *                The pressure is fitted over the particles two kernel radii
  *                from the walls, the floor and the surface (fit_pressure),
  *                and the slope is compared with rho g, rho those particles'
@@ -92,6 +94,8 @@
  * the column breathes within max_density_error; ten snapshots then left the
  * bottom pressure 38% off where the average over 300 steps is 4% off) */
 #define TANK_SAMPLES 100
+/* the tanks' mean compression bound: DFSPH's default max_density_error */
+#define TANK_COMPRESSION 1e-3
 #define SAMPLES 100      /* kinetic energy samples (Taylor-Green) */
 #define MIN_PAIR_FRACTION 0.25 /* documented bound: min_pair_distance / spacing */
 
@@ -234,13 +238,16 @@ static int case_tank(const struct scene *sc, struct sph *s, int kind, struct ver
     }
     if (run_to(s, t0, err, cap))
         return -1;
-    double sa = 0, sb = 0, srho = 0, corner = 0;
+    double sa = 0, sb = 0, srho = 0, corner = 0, comp = 0;
     int ncorner = 0, fits = 0;
     const int ns = TANK_SAMPLES;
     for (int k = 1; k <= ns; k++) {
         if (run_to(s, t0 + (T - t0) * k / ns, err, cap))
             return -1;
         sph_update_density(s);
+        struct sph_stats st;
+        sph_stats(s, NULL, NULL, &st);
+        comp += st.compression_mean;
         double a, b, rho;
         if (fit_pressure(s, box, H, &a, &b, &rho) == 0) {
             sa += a + b * box->lo[1];
@@ -268,7 +275,13 @@ static int case_tank(const struct scene *sc, struct sph *s, int kind, struct ver
     snprintf(q, sizeof q, "min_pair_distance / spacing (bound %.2f)", MIN_PAIR_FRACTION);
     double mp = s->min_pair_distance / s->prm.spacing;
     row(&rows[3], name, q, mp, MIN_PAIR_FRACTION, 0, ROW_FLOOR);
-    return 4;
+    /* how incompressible the column is (DFSPH: the solve's target), against
+     * the 0.1% of a divergence-free solver at its default tolerance; a
+     * weakly compressible column is compressed by about g H / (2 c^2) */
+    snprintf(q, sizeof q, "mean compression max(rho - rho0, 0) / rho0, bound %g",
+             TANK_COMPRESSION);
+    row(&rows[4], name, q, comp / ns, 0.0, TANK_COMPRESSION, ROW_BOUND);
+    return 5;
 }
 
 /* The dam break: the front sampled at the scene's frame rate against the

@@ -135,6 +135,36 @@ static void test_lattice_mass(void **state)
     }
 }
 
+/* The density statistics of sph_stats on densities set by hand on a
+ * 20 x 20 block: every even particle 2% compressed, every odd one 3%
+ * expanded.  The compression counts every particle and no expansion: mean
+ * exactly 1% (half the particles at 2%), max 2%; the density error counts
+ * both signs over the full-support particles: max 3%, mean 2.5% to within
+ * the parity of the interior's count. */
+static void test_density_statistics(void **state)
+{
+    (void)state;
+    struct sph_params p = test_params(2, 0.01, 0.02);
+    p.k = 1000;
+    p.c = sqrt(p.k);
+    double lo[3] = {-1, -1, -1}, hi[3] = {1, 1, 1}, v[3] = {0, 0, 0};
+    char err[256];
+    struct sph *s = sph_create(&p, lo, hi, err, sizeof err);
+    assert_non_null(s);
+    double blo[3] = {0, 0, 0}, bhi[3] = {0.2, 0.2, 0};
+    assert_int_equal(sph_add_block(s, blo, bhi, v), 400);
+    assert_int_equal(sph_update_density(s), 0);
+    for (int i = 0; i < s->P.n; i++)
+        s->P.rho[i] = p.rho0 * (i % 2 ? 0.97 : 1.02);
+    struct sph_stats st;
+    sph_stats(s, NULL, NULL, &st);
+    assert_double_equal(st.compression_mean, 0.01, 1e-12);
+    assert_double_equal(st.compression_max, 0.02, 1e-12);
+    assert_double_equal(st.density_error_max, 0.03, 1e-12);
+    assert_double_equal(st.density_error_mean, 0.025, 0.0015);
+    sph_destroy(s);
+}
+
 static int cmp_int_test(const void *a, const void *b)
 {
     int x = *(const int *)a, y = *(const int *)b;
@@ -692,6 +722,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_kernels),
         cmocka_unit_test(test_lattice_mass),
+        cmocka_unit_test(test_density_statistics),
         cmocka_unit_test(test_viscosity_lattice_factor),
         cmocka_unit_test(test_grid_equals_brute),
         cmocka_unit_test(test_cell_faces),

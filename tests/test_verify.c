@@ -41,26 +41,37 @@ static void test_poiseuille(void **state)
  *   within 2%, no pair closer than a quarter spacing; the slope misses its
  *   1% target (measured 1.89% here, 1.70% at full size: the cubic kernel's
  *   gradient on a disordered set of ~12 neighbours, 1.5% weak), asserted
- *   within 3% so that a regression shows.
+ *   within 3% so that a regression shows.  The mean compression of the
+ *   summed density sits at the solve's target, 0.1% (measured 0.101% here,
+ *   0.100% at full size: the solve stops on the density it predicts, the
+ *   next step sums it), asserted within twice that.
  * - mueller (weakly compressible, c = 10 m/s): corners within 2%, no close
  *   pairs; its interior pressure is high (measured: slope 4.4% over rho g,
- *   bottom 2.6%; 6.0% and 4.4% at full size), asserted within 8% and 5%. */
+ *   bottom 2.6%; 6.0% and 4.4% at full size), asserted within 8% and 5%.
+ *   Its mean compression is the equation of state's, rho0 g (H - y) / k
+ *   averaged over the column: g H / (2 c^2) = 1.96% (measured 1.955% here,
+ *   2.03% at full size), asserted within 5% (the rows within a kernel
+ *   radius of the surface, 3 of 20, miss part of their neighbours). */
 static void test_hydrostatic_2d(void **state)
 {
     (void)state;
     struct verify_row r[VERIFY_MAX_ROWS];
     const char *sets[] = {"fluid.particle_spacing=0.02", "fluid.kernel_radius=0.04"};
-    assert_int_equal(run("scenes/verification/hydrostatic_2d_dfsph.scene", sets, 2, r), 4);
+    assert_int_equal(run("scenes/verification/hydrostatic_2d_dfsph.scene", sets, 2, r), 5);
     assert_true(r[1].pass); /* bottom pressure */
     assert_true(r[2].pass); /* corners */
     assert_true(r[3].pass); /* min pair distance */
     assert_true(r[0].error <= 0.03);
+    assert_true(r[4].measured > 0 && r[4].measured <= 2e-3); /* mean compression */
     const char *setm[] = {"fluid.particle_spacing=0.02", "fluid.kernel_radius=0.06"};
-    assert_int_equal(run("scenes/verification/hydrostatic_2d.scene", setm, 2, r), 4);
+    assert_int_equal(run("scenes/verification/hydrostatic_2d.scene", setm, 2, r), 5);
     assert_true(r[2].pass);
     assert_true(r[3].pass);
     assert_true(r[0].error <= 0.08);
     assert_true(r[1].error <= 0.05);
+    const double c2 = 100, eos = 9.81 * 0.4 / (2 * c2); /* the scene's k = c^2 and H */
+    assert_double_equal(r[4].measured, eos, 0.05 * eos);
+    assert_false(r[4].pass); /* a weakly compressible column is not incompressible */
 }
 
 /* The 3D tank at spacing 0.04 (10^3 particles), 2 s: every bottom vertex,
@@ -72,7 +83,7 @@ static void test_hydrostatic_3d_corners(void **state)
     struct verify_row r[VERIFY_MAX_ROWS];
     const char *sets[] = {"fluid.particle_spacing=0.04", "fluid.kernel_radius=0.08",
                           "scene.duration=2"};
-    assert_int_equal(run("scenes/verification/hydrostatic_3d.scene", sets, 3, r), 4);
+    assert_int_equal(run("scenes/verification/hydrostatic_3d.scene", sets, 3, r), 5);
     assert_true(r[2].pass);
     assert_true(r[3].pass);
 }

@@ -366,6 +366,13 @@ struct sph_stats {
     double density_error_max;   /* |rho - rho0| / rho0 over full-support particles (fluid
                                    neighbours plus the walls' share of the kernel) */
     double density_error_mean;
+    /* max(rho - rho0, 0) / rho0 over every fluid particle: the compression
+     * alone, the measure DFSPH's solves stop on (Bender and Koschier 2017)
+     * and what an incompressible solver is judged by; density_error also
+     * counts a liquid pulled apart (a splash's particles spread over the
+     * kernel with a lattice's count of neighbours, below rho0) */
+    double compression_max;
+    double compression_mean;
     double v_max;
     double front_x;             /* m, largest x of the liquid: of the particles with at
                                    least half a lattice's support (spray excluded) */
