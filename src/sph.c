@@ -1559,6 +1559,10 @@ void sph_stats(const struct sph *s, const double *probe_lo, const double *probe_
     st->front_x = -HUGE_VAL;
     double m = s->prm.mass, rho0 = s->prm.rho0;
     double full = 0.9 * s->lattice_neighbours, err_sum = 0, v2max = 0, comp_sum = 0;
+    const double *g = s->prm.g;
+    int pe_defined = 1;
+    for (int d = 0; d < 3; d++)
+        pe_defined &= !(s->prm.periodic[d] && g[d] != 0);
     long nfull = 0, nb = 0, nbb = 0;
     int dim = s->prm.dim;
     /* level: equivalent flat-surface height from the particle volume in the
@@ -1579,6 +1583,14 @@ void sph_stats(const struct sph *s, const double *probe_lo, const double *probe_
     for (int i = 0; i < P->n; i++) {
         double v2 = P->vx[i] * P->vx[i] + P->vy[i] * P->vy[i] + P->vz[i] * P->vz[i];
         st->kinetic_energy += 0.5 * m * v2;
+        /* at x - v dt / 2: symplectic Euler's positions lead its velocities
+         * by half a step (a falling particle's x + v dt drifts by g dt t / 2
+         * from the exact fall, so its energy would seem to leak at a rate
+         * proportional to dt); there they are in step, exactly for a fall */
+        const double hd = 0.5 * s->dt_last;
+        st->potential_energy -= m * (g[0] * (P->x[i] - hd * P->vx[i]) +
+                                     g[1] * (P->y[i] - hd * P->vy[i]) +
+                                     g[2] * (P->z[i] - hd * P->vz[i]));
         st->momentum[0] += m * P->vx[i];
         st->momentum[1] += m * P->vy[i];
         st->momentum[2] += m * P->vz[i];
@@ -1611,6 +1623,8 @@ void sph_stats(const struct sph *s, const double *probe_lo, const double *probe_
         }
     }
     st->v_max = sqrt(v2max);
+    if (!pe_defined)
+        st->potential_energy = NAN;
     st->density_error_mean = nfull ? err_sum / nfull : 0;
     st->compression_mean = P->n ? comp_sum / P->n : 0;
     st->mean_neighbours = P->n ? (double)nb / P->n : 0;

@@ -512,12 +512,49 @@ static int solve_closed(struct sph *s, double dt, int divergence, double *final)
 
 /* The first step's warm start: the fluid at rest under gravity along -y,
  * each particle under the water above it: pr_i = rho0 g (top - y_i) /
- * rho_i^2, top the highest particle of its column (one spacing wide, along
- * x and z) plus half a spacing.  Without it the Jacobi solve builds the
- * pressure of a deep column from nothing, one kernel radius per iteration,
- * while the column sinks: a 0.6 m tank at 1 cm compressed past 1e-3 in five
- * steps and then never converged in 100 iterations (with dt halved four
- * times).  Returns -1 on OOM. */
+ * rho_i^2, top the highest particle of its stretch of liquid (the particles
+ * of its column, one spacing wide along x and z, with no gap of more than
+ * SEGMENT_GAP spacings between them) plus half a spacing, and 0 for a
+ * stretch that nothing holds up (no collider's solid a kernel radius under
+ * its lowest particle): a falling drop, or the air above a pool.  Without
+ * the warm start the Jacobi solve builds the pressure of a deep column from
+ * nothing, one kernel radius per iteration, while the column sinks: a 0.6 m
+ * tank at 1 cm compressed past 1e-3 in five steps and then never converged
+ * in 100 iterations (with dt halved four times).  With the column's highest
+ * particle as its top, a block in mid-air got the pressure of its own depth
+ * and the pool under a drop that of the drop and the air between: the solve
+ * removes compression only, so that push stayed in the step: a 0.2 m block
+ * falling freely at a fixed 3 ms step had 0.015% more kinetic energy after
+ * 0.3 s than the fall gives (test_free_fall_energy: now to round-off).
+ * Returns -1 on OOM. */
+#define SEGMENT_GAP 1.5
+
+struct column_entry {
+    long k;
+    double y;
+    int i;
+};
+
+static int by_column_then_height(const void *a, const void *b)
+{
+    const struct column_entry *p = a, *q = b;
+    if (p->k != q->k)
+        return p->k < q->k ? -1 : 1;
+    if (p->y != q->y)
+        return p->y > q->y ? -1 : 1; /* highest first */
+    return p->i - q->i;
+}
+
+/* A collider's solid within a kernel radius under particle i. */
+static int held_up(const struct sph *s, int i)
+{
+    const double x[3] = {s->P.x[i], s->P.y[i] - s->prm.h, s->P.z[i]};
+    for (int c = 0; c < s->ncol; c++)
+        if (collider_phi(&s->col[c], x) < 0)
+            return 1;
+    return 0;
+}
+
 static int hydrostatic_start(struct sph *s)
 {
     const struct sph_particles *P = &s->P;
@@ -530,12 +567,34 @@ static int hydrostatic_start(struct sph *s)
     int rc = sph_columns_build(s, 10000, &c); /* columns a spacing wide up to 100 m at 1 cm */
     if (rc)
         return rc < 0 ? -1 : 0;
+    struct column_entry *e = malloc((size_t)(n > 0 ? n : 1) * sizeof *e);
+    if (!e) {
+        free(c.top);
+        return -1;
+    }
+    int m = 0;
     for (int i = 0; i < n; i++) {
         long k = sph_column(&c, s, i);
-        double depth = k < 0 ? 0.0 : c.top[k] + 0.5 * q->spacing - P->y[i];
-        pr[i] = q->rho0 * -q->g[1] * depth / (P->rho[i] * P->rho[i]);
+        if (k >= 0)
+            e[m++] = (struct column_entry){k, P->y[i], i};
     }
     free(c.top);
+    qsort(e, (size_t)m, sizeof *e, by_column_then_height);
+    const double gap = SEGMENT_GAP * q->spacing, rg = q->rho0 * -q->g[1];
+    for (int a = 0; a < m;) {
+        int b = a + 1; /* e[a .. b) is one stretch, highest first */
+        while (b < m && e[b].k == e[a].k && e[b - 1].y - e[b].y <= gap)
+            b++;
+        if (held_up(s, e[b - 1].i)) {
+            const double top = e[a].y + 0.5 * q->spacing;
+            for (int j = a; j < b; j++) {
+                const int i = e[j].i;
+                pr[i] = rg * (top - P->y[i]) / (P->rho[i] * P->rho[i]);
+            }
+        }
+        a = b;
+    }
+    free(e);
     return 0;
 }
 

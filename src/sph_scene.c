@@ -39,7 +39,7 @@
 enum {
     C_T, C_DT, C_STEPS, C_KE, C_DERR_MAX, C_DERR_MEAN, C_VMAX, C_FRONT, C_LEVEL, C_OUTFLOW,
     C_PARTICLES, C_REMOVED, C_TANK_VOLUME, C_Q, C_H_TOR, C_Q_TOR, C_JET_X, C_JET_SPEED,
-    C_JET_ANGLE, C_DENS_IT, C_DIV_IT, C_DENS_ERR, C_DIV_ERR, C_VISC_IT, C_COMP_MAX, C_COMP_MEAN, C_NCOLS
+    C_JET_ANGLE, C_DENS_IT, C_DIV_IT, C_DENS_ERR, C_DIV_ERR, C_VISC_IT, C_COMP_MAX, C_COMP_MEAN, C_MECH, C_NCOLS
 };
 
 static const char *const sph_columns[C_NCOLS] = {
@@ -47,7 +47,7 @@ static const char *const sph_columns[C_NCOLS] = {
     "front_x", "level", "outflow_volume", "particles", "removed", "tank_volume", "q",
     "h_torricelli", "q_torricelli", "jet_x", "jet_speed", "jet_angle", "density_iterations",
     "divergence_iterations", "density_solve_error", "divergence_solve_error",
-    "viscosity_iterations", "compression_max", "compression_mean"};
+    "viscosity_iterations", "compression_max", "compression_mean", "mechanical_energy"};
 
 /* ---- scene -> solver ------------------------------------------------------- */
 
@@ -280,6 +280,9 @@ struct sph_scene {
     double derr_max_run; /* over the samples */
     double derr_mean_sum; /* sum over the samples of the mean density error */
     double comp_max_run, comp_mean_sum; /* the same of the compression */
+    /* J (2D: J/m): the potential energy of the first sample (NAN before it,
+     * or where it is not defined), and the mechanical energy of the last */
+    double pe0, mech0, mech_last;
     double mean_nb_sum;
     int nsamples_taken;
     double dens_it_sum, div_it_sum; /* dfsph iterations over the samples */
@@ -412,6 +415,13 @@ static int sph_scene_sample(void *self, double *row, char *err, size_t cap)
     row[C_DERR_MEAN] = st.density_error_mean;
     row[C_COMP_MAX] = st.compression_max;
     row[C_COMP_MEAN] = st.compression_mean;
+    if (ss->nsamples_taken == 0)
+        ss->pe0 = st.potential_energy;
+    /* kinetic plus potential relative to the start: what viscosity and the
+     * numerics dissipate (and a sink takes away) is what it loses */
+    row[C_MECH] = ss->mech_last = st.kinetic_energy + (st.potential_energy - ss->pe0);
+    if (ss->nsamples_taken == 0)
+        ss->mech0 = ss->mech_last;
     row[C_VMAX] = st.v_max;
     row[C_FRONT] = st.front_x;
     row[C_LEVEL] = st.level;
@@ -541,6 +551,12 @@ static void sph_scene_summary(void *self, cJSON *root)
     record_json_add(root, "compression_max", ss->comp_max_run);
     record_json_add(root, "compression_mean",
                     ss->nsamples_taken ? ss->comp_mean_sum / ss->nsamples_taken : NAN);
+    /* the mechanical energy the run lost: viscosity's and the numerics'
+     * dissipation; not where particles left (they took theirs) or a
+     * surface's energy is part of the budget (surface tension) */
+    int kept = s->removed_domain + s->removed_sink == 0 && !(p->sigma > 0);
+    record_json_add(root, "energy_dissipated",
+                    ss->nsamples_taken && kept ? ss->mech0 - ss->mech_last : NAN);
     record_json_add(root, "t_front_far", ss->t_front_far);
     if (ss->sc->verify.kind == VERIFY_DAM_BREAK) {
         record_json_add(root, "front_error_koshizuka_oka", ss->front_err[0]);
@@ -666,9 +682,14 @@ static int sph_scene_plots(void *self, const struct record_series *ts, const cha
               ? plot_front_vs_experiments(ss, ts, title, path)
               : plot_columns(ts, C_FRONT, title, "front x (m)", path, -1, NULL, NULL);
     snprintf(path, sizeof path, "%s/energy.png", dir);
-    snprintf(title, sizeof title, "%s: kinetic energy", name);
-    rc |= plot_columns(ts, C_KE, title, ss->s->prm.dim == 3 ? "E (J)" : "E (J/m)", path, -1,
-                       NULL, NULL);
+    /* with the mechanical energy where the potential one is defined: how far
+     * it falls below the kinetic energy's start is what was dissipated */
+    int mech = isfinite(ss->pe0);
+    snprintf(title, sizeof title, "%s: %s", name,
+             mech ? "kinetic energy, and kinetic + potential from the start's" : "kinetic energy");
+    rc |= plot_columns(ts, C_KE, title, ss->s->prm.dim == 3 ? "E (J)" : "E (J/m)", path,
+                       mech ? C_MECH : -1, mech ? "kinetic" : NULL,
+                       mech ? "kinetic + potential (lost: dissipated)" : NULL);
     snprintf(path, sizeof path, "%s/density_error.png", dir);
     snprintf(title, sizeof title, "%s: density error |rho - rho0| / rho0", name);
     rc |= plot_columns(ts, C_DERR_MAX, title, "density error", path, C_DERR_MEAN, "max",
@@ -821,6 +842,9 @@ static int sph_scene_save(void *self, struct ckpt *c)
     CKPT_PUT(c, ss->derr_mean_sum);
     CKPT_PUT(c, ss->comp_max_run);
     CKPT_PUT(c, ss->comp_mean_sum);
+    CKPT_PUT(c, ss->pe0);
+    CKPT_PUT(c, ss->mech0);
+    CKPT_PUT(c, ss->mech_last);
     CKPT_PUT(c, ss->mean_nb_sum);
     CKPT_PUT(c, ss->nsamples_taken);
     CKPT_PUT(c, ss->t_front_far);
@@ -844,6 +868,9 @@ static int sph_scene_load(void *self, struct ckpt *c)
     CKPT_GET(c, ss->derr_mean_sum);
     CKPT_GET(c, ss->comp_max_run);
     CKPT_GET(c, ss->comp_mean_sum);
+    CKPT_GET(c, ss->pe0);
+    CKPT_GET(c, ss->mech0);
+    CKPT_GET(c, ss->mech_last);
     CKPT_GET(c, ss->mean_nb_sum);
     CKPT_GET(c, ss->nsamples_taken);
     CKPT_GET(c, ss->t_front_far);

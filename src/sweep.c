@@ -302,7 +302,8 @@ static int column(const struct variant *v, const char *name)
 static const char *const tower_heads[] = {"t_empty", "t_empty_ode", "v0", "q0", "jet_range0",
                                           "h_max_abs_error", NULL};
 static const char *const sph_heads[] = {"t_front_far", "density_error_mean", "density_error_max",
-                                        "compression_mean", "mean_neighbours",
+                                        "compression_mean", "energy_dissipated",
+                                        "mean_neighbours",
                                         "steps", "particle_steps_per_second", "removed",
                                         "discharge_coefficient_measured", "jet_speed_ratio",
                                         "jet_range_ratio",

@@ -98,6 +98,79 @@ static void test_frames_land_in_equal_steps(void **state)
     sph_destroy(s);
 }
 
+/* Kinetic plus potential energy, the potential at the positions in step
+ * with the velocities (sph_stats). */
+static double mechanical(const struct sph *s)
+{
+    struct sph_stats st;
+    sph_stats(s, NULL, NULL, &st);
+    return st.kinetic_energy + st.potential_energy;
+}
+
+/* A block falling freely (no walls, no viscosity: no pressure either, its
+ * interior at rho0 and its motion uniform) keeps its mechanical energy to
+ * round-off over 0.3 s at a fixed step of 3 ms.  Read at the positions the
+ * steps leave, which lead the velocities by half a step, the fall would
+ * seem to lose g^2 dt t / 2 per kilogram, 1.0% of its kinetic energy; and
+ * a warm start with the pressure of the block's own depth (as when the
+ * first step took every column to be standing on a floor) pushed it apart:
+ * 0.015% more kinetic energy than the fall gives. */
+static void test_free_fall_energy(void **state)
+{
+    (void)state;
+    struct scene sc;
+    struct sph *s = scene_sim(
+        "[scene]\nname = fall\nkind = sph\ndim = 2\nduration = 1\ngravity = 0 -9.81\n"
+        "[fluid]\nsolver = dfsph\nparticle_spacing = 0.02\nviscosity = 0\n"
+        "artificial_viscosity = 0\ndt = 0.003\n"
+        "[block]\nmin = 0 1\nmax = 0.2 1.2\n"
+        "[domain]\nmin = -1 -1\nmax = 1 1.5\n",
+        &sc);
+    char err[512];
+    double e0 = mechanical(s);
+    assert_int_equal(sph_advance(s, 0.3, err, sizeof err), 0);
+    struct sph_stats st;
+    sph_stats(s, NULL, NULL, &st);
+    const double v = 9.81 * 0.3, ke = 0.5 * s->P.n * s->prm.mass * v * v;
+    print_message("    %ld steps: kinetic %.6g J/m (free fall %.6g), mechanical energy "
+                  "change %.3g J/m\n",
+                  s->steps, st.kinetic_energy, ke, mechanical(s) - e0);
+    assert_double_equal(st.kinetic_energy, ke, 1e-9 * ke);
+    assert_double_equal(mechanical(s), e0, 1e-9 * ke);
+    sph_destroy(s);
+}
+
+/* The 2D dam break at 2 cm (0.4 x 0.8 m of water, 800 particles, water's
+ * viscosity, no artificial one): over the collapse, before the surge meets
+ * the far wall at 0.53 s, the numerics dissipate a few percent of the
+ * flow's kinetic energy (measured at 0.5 s: 4.4% here, 2.7% at 1 cm, 1.9%
+ * at 5 mm; water's own viscosity, mu (U / L)^2 over the column's area and
+ * the time, less than 1e-4 of it), asserted within 6% and above 0 (a
+ * solver that made energy would show it). */
+static void test_dam_break_dissipation(void **state)
+{
+    (void)state;
+    struct scene sc;
+    struct sph *s = scene_sim(
+        "[scene]\nname = dam\nkind = sph\ndim = 2\nduration = 1\ngravity = 0 -9.81\n"
+        "[fluid]\nsolver = dfsph\nparticle_spacing = 0.02\nkernel_radius = 0.04\n"
+        "viscosity = 0.001\nartificial_viscosity = 0\n"
+        "[block]\nmin = 0 0\nmax = 0.4 0.8\n"
+        "[collider]\nshape = box\ninside = true\nmin = 0 0\nmax = 2 1\n",
+        &sc);
+    char err[512];
+    double e0 = mechanical(s);
+    assert_int_equal(sph_advance(s, 0.5, err, sizeof err), 0);
+    struct sph_stats st;
+    sph_stats(s, NULL, NULL, &st);
+    double lost = (e0 - mechanical(s)) / st.kinetic_energy;
+    print_message("    kinetic %.4g J/m at 0.5 s, %.2f%% of it dissipated\n",
+                  st.kinetic_energy, 100 * lost);
+    assert_true(lost > 0);
+    assert_true(lost <= 0.06);
+    sph_destroy(s);
+}
+
 static void test_momentum_conserved(void **state)
 {
     (void)state;
@@ -672,6 +745,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_column_at_rest),
         cmocka_unit_test(test_frames_land_in_equal_steps),
+        cmocka_unit_test(test_free_fall_energy),
+        cmocka_unit_test(test_dam_break_dissipation),
         cmocka_unit_test(test_momentum_conserved),
         cmocka_unit_test(test_unconverged_stops),
         cmocka_unit_test(test_threads_bitwise),

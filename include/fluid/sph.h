@@ -363,6 +363,9 @@ int sph_update_density(struct sph *s);
 
 struct sph_stats {
     double kinetic_energy;      /* J (2D: J/m) */
+    double potential_energy;    /* J (2D: J/m), sum m (-g . (x - v dt_last / 2)) over the
+                                   fluid (the positions in step with the velocities);
+                                   NAN when gravity points along an axis that wraps */
     double density_error_max;   /* |rho - rho0| / rho0 over full-support particles (fluid
                                    neighbours plus the walls' share of the kernel) */
     double density_error_mean;
