@@ -749,11 +749,13 @@ int sweep_main(const char *scene, const char *const *sets, int nsets, const char
     static const char *const sph_plots[][4] = {
         {"front_x", "front x (m)", "front position", "front"},
         {"density_error_max", "|rho - rho0| / rho0", "max density error", "density_error"},
-        {"kinetic_energy", "E (J)", "kinetic energy", "kinetic_energy"},
+        {"kinetic_energy", "E (J; 2D: J/m)", "kinetic energy", "kinetic_energy"},
+        {"mechanical_energy", "E (J; 2D: J/m)", "mechanical energy (lost: dissipated)",
+         "mechanical_energy"},
         {"level", "level (m)", "level", "level"},
         {"q", "q", "measured flow", "flow"}};
     int tower = sc->scene.kind == SCENE_TOWER;
-    int np = tower ? 3 : 5;
+    int np = tower ? 3 : (int)(sizeof sph_plots / sizeof sph_plots[0]);
     char path[1200], title[300];
     for (int k = 0; k < np; k++) {
         const char *const *pl = tower ? tower_plots[k] : sph_plots[k];
