@@ -316,8 +316,23 @@ int main(int argc, char **argv)
         return 2;
     }
     if (is_check) {
-        scene_print(sc, stdout);
-        rc = runner_print_estimate(sc, &c.run, stdout);
+        /* the listing says "ok": it is printed only once the estimate and
+         * the fluid's build have found nothing wrong (they say what on
+         * stderr) */
+        char *buf = NULL;
+        size_t len = 0;
+        FILE *m = open_memstream(&buf, &len);
+        if (!m) {
+            fprintf(stderr, "fluid check: out of memory\n");
+            free(sc);
+            return 1;
+        }
+        scene_print(sc, m);
+        rc = runner_print_estimate(sc, &c.run, m);
+        fclose(m);
+        if (rc == 0)
+            fwrite(buf, 1, len, stdout);
+        free(buf);
         free(sc);
         return rc;
     }

@@ -701,8 +701,11 @@ static void describe_expected(const struct key_def *k, int dim, char *buf, size_
         snprintf(buf, cap, "an integer%s", range);
         break;
     case T_VEC:
-        snprintf(buf, cap, "%d numbers (dim = %d)%s%s%s%s", dim, dim, unit ? " in " : "",
-                 unit ? unit : "", (k->flags & F_AUTO) ? " or auto" : "", "");
+        /* each component is bounded too (parse_value): say so, or a value
+         * out of range reads as a miscount */
+        snprintf(buf, cap, "%d numbers (dim = %d)%s%s, each >= %g and <= %g%s", dim, dim,
+                 unit ? " in " : "", unit ? unit : "", k->lo, k->hi,
+                 (k->flags & F_AUTO) ? ", or auto" : "");
         break;
     case T_RGB:
         snprintf(buf, cap, "3 numbers in 0..1 (red green blue)");

@@ -1263,22 +1263,27 @@ void sph_collide(struct sph *s)
 
 /* Remove the particles inside a sink (keeping the order of the others) and
  * count their volume m / rho0 as outflow. */
+int sph_in_sink(const struct sph *s, const double x[3])
+{
+    for (int k = 0; k < s->nsinks; k++) {
+        int in = 1;
+        for (int d = 0; d < s->prm.dim; d++)
+            in &= x[d] >= s->sink_lo[k][d] && x[d] <= s->sink_hi[k][d];
+        if (in)
+            return k + 1;
+    }
+    return 0;
+}
+
 void sph_sinks(struct sph *s)
 {
     if (!s->nsinks)
         return;
     struct sph_particles *P = &s->P;
-    int dim = s->prm.dim, w = 0;
+    int w = 0;
     for (int i = 0; i < P->n; i++) {
         double x[3] = {P->x[i], P->y[i], P->z[i]};
-        int in_sink = 0;
-        for (int k = 0; k < s->nsinks && !in_sink; k++) {
-            int in = 1;
-            for (int d = 0; d < dim; d++)
-                in &= x[d] >= s->sink_lo[k][d] && x[d] <= s->sink_hi[k][d];
-            in_sink = in;
-        }
-        if (in_sink) {
+        if (sph_in_sink(s, x)) {
             s->removed_sink++;
             s->outflow_volume += s->prm.mass / s->prm.rho0;
             continue;

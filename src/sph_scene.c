@@ -254,6 +254,26 @@ struct sph *sph_create_from_scene(const struct scene *sc, char *err, size_t cap,
             sph_destroy(s);
             return NULL;
         }
+        /* ... and so is one that lies wholly in a sink: the first step
+         * would take it all */
+        int sink = 0, in_sinks = 0;
+        for (int k = first; k < s->P.n; k++) {
+            const double x[3] = {s->P.x[k], s->P.y[k], s->P.z[k]};
+            int q = sph_in_sink(s, x);
+            in_sinks += q > 0;
+            sink = q ? q : sink;
+        }
+        if (in_sinks == s->P.n - first) {
+            snprintf(err, cap,
+                     "%s:%d: block: expected some of its %d fluid particles outside the sinks, "
+                     "got every one inside the [sink] of line %d (the first step would remove "
+                     "them all)",
+                     sc->path, b->line, s->P.n - first, sc->sinks[sink - 1].line);
+            if (bad_scene)
+                *bad_scene = 1;
+            sph_destroy(s);
+            return NULL;
+        }
         if (b->taylor_green > 0)
             add_taylor_green(s, first, b);
         if (b->strain_rate != 0) {

@@ -69,6 +69,16 @@ static void test_block_in_a_solid_is_a_bad_scene(void **state)
              scene);
     assert_int_equal(run_fluid(err, sizeof err, "check", scene, NULL), 2);
     assert_string_equal(err, want);
+    /* and prints no listing that says "ok" beside the error */
+    const char *bin = getenv("FLUID_BIN") ? getenv("FLUID_BIN") : "build/fluid";
+    char cmd[600], text[4096];
+    snprintf(cmd, sizeof cmd, "'%s' check '%s' 2>/dev/null", bin, scene);
+    FILE *p = popen(cmd, "r");
+    assert_non_null(p);
+    size_t n = fread(text, 1, sizeof text - 1, p);
+    text[n] = '\0';
+    assert_int_equal(WEXITSTATUS(pclose(p)), 2);
+    assert_int_equal(n, 0);
     temp_dir(dir, sizeof dir);
     snprintf(out, sizeof out, "%s/run", dir);
     assert_int_equal(run_fluid(err, sizeof err, "run", scene, "-o", out, "--quiet", NULL), 2);
@@ -79,14 +89,12 @@ static void test_block_in_a_solid_is_a_bad_scene(void **state)
     /* a block that overlaps the walls is fine, and check says how much of
      * it is fluid: 0.1..0.9 x 0.1..0.3 at 0.02 is 40 x 10 lattice points,
      * the 15 columns beyond x = 0.6 inside the box's walls */
-    const char *bin = getenv("FLUID_BIN") ? getenv("FLUID_BIN") : "build/fluid";
-    char cmd[600], text[4096];
     snprintf(cmd, sizeof cmd,
              "'%s' check '%s' --set collider.inside=true --set 'block.max=0.9 0.3' 2>&1", bin,
              scene);
-    FILE *p = popen(cmd, "r");
+    p = popen(cmd, "r");
     assert_non_null(p);
-    size_t n = fread(text, 1, sizeof text - 1, p);
+    n = fread(text, 1, sizeof text - 1, p);
     text[n] = '\0';
     assert_int_equal(pclose(p), 0);
     assert_non_null(strstr(text, "resources (estimated): 400 particles"));
@@ -98,6 +106,25 @@ static void test_block_in_a_solid_is_a_bad_scene(void **state)
                                "--set", "block.radius=0.001", NULL),
                      2);
     assert_non_null(strstr(err, ":8: block.radius: expected a ball that holds a lattice point"));
+    remove(scene);
+    /* a block wholly inside a sink would be gone at the first step */
+    write_temp(scene, sizeof scene, ".scene",
+               "[scene]\nname = sunk\nkind = sph\ndim = 2\nduration = 0.01\n"
+               "[fluid]\nparticle_spacing = 0.02\n"
+               "[block]\nmin = 0.1 0.1\nmax = 0.3 0.3\n"
+               "[collider]\nshape = box\ninside = true\nmin = 0 0\nmax = 0.6 0.6\n"
+               "[sink]\nmin = 0 0\nmax = 0.4 0.4\n");
+    snprintf(want, sizeof want,
+             "%s:8: block: expected some of its 100 fluid particles outside the sinks, got every "
+             "one inside the [sink] of line 16 (the first step would remove them all)\n",
+             scene);
+    assert_int_equal(run_fluid(err, sizeof err, "check", scene, NULL), 2);
+    assert_string_equal(err, want);
+    assert_int_equal(run_fluid(err, sizeof err, "run", scene, "-o", out, "--quiet", NULL), 2);
+    assert_string_equal(err, want);
+    assert_false(path_exists(out));
+    assert_int_equal(
+        run_fluid(err, sizeof err, "check", scene, "--set", "sink.max=0.2 0.4", NULL), 0);
     remove(scene);
     rmdir(dir);
 }

@@ -706,6 +706,10 @@ static void test_scene_errors(void **state)
     expect_scene_error(t, ":8: block: expected inside the domain");
     snprintf(t, sizeof t, "%s[collider]\nshape = box\nmin = 0 0 0\nmax = 1 1\n", head);
     expect_scene_error(t, ":13: collider.min: expected 2 numbers (dim = 2)");
+    /* a component out of range is said as such, not as a miscount */
+    snprintf(t, sizeof t, "%svelocity = 1e6 0\n", head);
+    expect_scene_error(t, ":11: block.velocity: expected 2 numbers (dim = 2) in m/s, each >= "
+                          "-10000 and <= 10000, got \"1e6 0\"");
     snprintf(t, sizeof t, "[scene]\nname = e\nkind = sph\nduration = 1\n[block]\nmin = 0 0 0\n"
                           "max = 1 1 1\n");
     expect_scene_error(t, "[fluid]: missing section");

@@ -395,6 +395,10 @@ void sph_stats(const struct sph *s, const double *probe_lo, const double *probe_
 int sph_filter(struct sph *s, int first,
                int (*keep)(const struct sph *, const double x[3], const void *), const void *ctx);
 
+/* 1 + the index of the first sink that holds x (the sinks' boxes, edges
+ * included), 0 if none. */
+int sph_in_sink(const struct sph *s, const double x[3]);
+
 /* Bytes of heap per particle capacity (particle arrays + grid). */
 double sph_bytes_per_particle(const struct sph *s);
 
