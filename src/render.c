@@ -873,7 +873,10 @@ void render_destroy(struct render *r)
 
 static float *fbuf_grow(struct fbuf *b, size_t more)
 {
-    if (b->n + more > b->cap) {
+    /* an empty buffer is allocated even for nothing, so that drawing no
+     * spheres (a tower's jet from an orifice at ground level) is not read
+     * as running out of memory */
+    if (!b->v || b->n + more > b->cap) {
         size_t cap = b->cap ? b->cap : 1024;
         while (cap < b->n + more)
             cap *= 2;

@@ -144,6 +144,27 @@ static void test_depth_order(void **state)
     render_destroy(r);
 }
 
+/* Drawing nothing is not a failure: a first frame with no spheres, lines,
+ * quads or fluid (a tower whose orifice is at the ground has no jet to
+ * draw: such a tower's film used to stop at frame 0, "rendering frame 0
+ * failed") draws the background. */
+static void test_nothing_to_draw(void **state)
+{
+    (void)state;
+    struct render *r = make();
+    struct render_camera cam = persp();
+    render_set_camera(r, &cam);
+    render_begin(r, bg);
+    const double blue[3] = {0, 0, 1}, rgba[4] = {0, 0, 0, 1};
+    assert_int_equal(render_draw_spheres(r, NULL, NULL, 0.1, NULL, blue, 0), 0);
+    assert_int_equal(render_draw_lines(r, NULL, 0, rgba), 0);
+    assert_int_equal(render_finish(r), 0);
+    int w, h, stride;
+    uint8_t *px = render_pixels(r, &w, &h, &stride);
+    assert_int_equal(find_blob(px, stride).count, 0);
+    render_destroy(r);
+}
+
 static void test_cameras_map_known_points(void **state)
 {
     (void)state;
@@ -736,6 +757,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_sphere_lands_where_projected),
         cmocka_unit_test(test_depth_order),
+        cmocka_unit_test(test_nothing_to_draw),
         cmocka_unit_test(test_cameras_map_known_points),
         cmocka_unit_test(test_large_sprite),
         cmocka_unit_test(test_png_round_trip),
