@@ -677,12 +677,14 @@ static const char *const *bool_names(void)
     return b;
 }
 
-static void describe_expected(const struct key_def *k, int dim, char *buf, size_t cap)
+/* What a key expects; `broke`: the wide bounds that the listing leaves out
+ * (a length's 1e6 m) which a value broke, 1 the lower, 2 the upper. */
+static void describe_expected(const struct key_def *k, int dim, char *buf, size_t cap, int broke)
 {
     char range[128] = "";
     if (k->type == T_NUM || k->type == T_INT || k->type == T_VEC) {
-        int has_lo = k->lo > -1e5 || k->type == T_INT;
-        int has_hi = (k->type == T_INT) ? (k->hi < 1e6) : (k->hi < 1e5);
+        int has_lo = k->lo > -1e5 || k->type == T_INT || (broke & 1);
+        int has_hi = ((k->type == T_INT) ? (k->hi < 1e6) : (k->hi < 1e5)) || (broke & 2);
         if (k->type == T_VEC)
             has_lo = has_hi = 0;
         if (has_lo && has_hi)
@@ -1013,7 +1015,10 @@ static int fill_section(struct raw *r, struct scene *sc, int sec, int kind, int 
             group_entry = e;
         }
         if (convert(k, e->value, base, dim, kind) != 0) {
-            describe_expected(k, dim, expected, sizeof expected);
+            double v;
+            int num = (k->type == T_NUM || k->type == T_INT) && parse_double(e->value, &v) == 0;
+            describe_expected(k, dim, expected, sizeof expected,
+                              num ? (v < k->lo) | (v > k->hi) << 1 : 0);
             set_err(err, "%s: %s.%s: expected %s, got \"%s\"", where(r, e, loc, sizeof loc), name,
                     k->key, expected, e->value);
             return -1;
@@ -1473,7 +1478,7 @@ void scene_print_keys(FILE *fp, enum scene_keys_format format)
                 fprintf(fp, "\n[%s]\n", k->section);
             last = k->section;
         }
-        describe_expected(k, 3, exp, sizeof exp);
+        describe_expected(k, 3, exp, sizeof exp, 0);
         const char *kinds = k->kinds == K_ALL ? "all" : (k->kinds == K_TOWER ? "tower" : "sph");
         if (format == KEYS_MARKDOWN) {
             fprintf(fp, "| `%s` | %s | %s | %s | %s |\n", k->key, k->unit[0] ? k->unit : "-",

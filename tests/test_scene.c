@@ -145,6 +145,10 @@ static void test_bad_values(void **state)
     expect_error(with(tower_ok, "discharge_coefficient = 1.2\n"), NULL, 0,
                  "tank.discharge_coefficient: expected a number > 0 and <= 1", NULL);
     expect_error(with(tower_ok, "density = 1e999\n"), NULL, 0, "tank.density", "1e999");
+    /* a wide bound the listing leaves out is said once a value breaks it */
+    expect_error(with(tower_ok, "density = 2e6\n"), NULL, 0,
+                 "@:15: tank.density: expected a number > 0 and <= 1e+06 (kg/m^3), got \"2e6\"",
+                 NULL);
     expect_error(with(tower_ok, "density = 12abc\n"), NULL, 0, "tank.density", NULL);
     /* negative size: the first key after [tank] */
     char bad[2048];
