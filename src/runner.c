@@ -205,9 +205,13 @@ static int prepare_outputs(struct run *R, int resume)
         return 2;
     if (util_mkdirs(R->outdir) || util_mkdirs(R->plotdir) ||
         (R->video && util_mkdirs(R->framedir))) {
-        fprintf(stderr, "fluid: cannot create the output folder %s: %s\n", R->outdir,
-                strerror(errno));
-        return 1;
+        /* a path through a file is the request's fault (2); a full disk
+         * or missing rights the machine's (1) */
+        int e = errno, asked = e == ENOTDIR || e == EEXIST || e == ENAMETOOLONG;
+        fprintf(stderr, "fluid: cannot create the output folder %s: %s%s\n", R->outdir,
+                strerror(e), asked ? " (a file stands where a folder is needed: choose another -o)"
+                                   : "");
+        return asked ? 2 : 1;
     }
     if (resume)
         return 0;

@@ -513,6 +513,15 @@ static void test_output_folder(void **state)
     char *v = read_all(victim);
     assert_string_equal(v, "precious\n");
     free(v);
+    /* -o through a file is the request's fault: status 2, the file kept */
+    snprintf(path, sizeof path, "%s/sub", victim);
+    assert_int_equal(run_fluid(err, sizeof err, "run", "water_tower", "-o", path, "--quiet",
+                               "--no-video", NULL),
+                     2);
+    assert_non_null(strstr(err, "a file stands where a folder is needed"));
+    v = read_all(victim);
+    assert_string_equal(v, "precious\n");
+    free(v);
     rm_rf(dir);
 }
 
