@@ -105,21 +105,33 @@ static void test_viscosity_lattice_factor(void **state)
         }
 }
 
+/* A block at rest in free space (the domain [-1, 1]^dim, no walls), its
+ * densities summed; *n its particles. */
+static struct sph *free_block(int dim, double spacing, double h, const double blo[3],
+                              const double bhi[3], int *n)
+{
+    struct sph_params p = test_params(dim, spacing, h);
+    p.k = 1000;
+    p.c = sqrt(p.k);
+    double lo[3] = {-1, -1, -1}, hi[3] = {1, 1, 1}, v[3] = {0, 0, 0};
+    char err[256];
+    struct sph *s = sph_create(&p, lo, hi, err, sizeof err);
+    assert_non_null(s);
+    *n = sph_add_block(s, blo, bhi, v);
+    assert_int_equal(sph_update_density(s), 0);
+    return s;
+}
+
 static void test_lattice_mass(void **state)
 {
     (void)state;
     /* The mass makes an interior lattice particle have exactly rho0. */
     for (int dim = 2; dim <= 3; dim++) {
-        struct sph_params p = test_params(dim, 0.02, 0.04);
-        p.k = 1000;
-        p.c = sqrt(p.k);
-        double lo[3] = {-1, -1, -1}, hi[3] = {1, 1, 1}, v[3] = {0, 0, 0};
-        char err[256];
-        struct sph *s = sph_create(&p, lo, hi, err, sizeof err);
-        assert_non_null(s);
         double blo[3] = {-0.2, -0.2, -0.2}, bhi[3] = {0.2, 0.2, 0.2};
-        assert_true(sph_add_block(s, blo, bhi, v) > 0);
-        assert_int_equal(sph_update_density(s), 0);
+        int n;
+        struct sph *s = free_block(dim, 0.02, 0.04, blo, bhi, &n);
+        const struct sph_params p = s->prm;
+        assert_true(n > 0);
         int checked = 0;
         for (int i = 0; i < s->P.n; i++) {
             double r = fmax(fabs(s->P.x[i]), fabs(s->P.y[i]));
@@ -144,16 +156,11 @@ static void test_lattice_mass(void **state)
 static void test_density_statistics(void **state)
 {
     (void)state;
-    struct sph_params p = test_params(2, 0.01, 0.02);
-    p.k = 1000;
-    p.c = sqrt(p.k);
-    double lo[3] = {-1, -1, -1}, hi[3] = {1, 1, 1}, v[3] = {0, 0, 0};
-    char err[256];
-    struct sph *s = sph_create(&p, lo, hi, err, sizeof err);
-    assert_non_null(s);
     double blo[3] = {0, 0, 0}, bhi[3] = {0.2, 0.2, 0};
-    assert_int_equal(sph_add_block(s, blo, bhi, v), 400);
-    assert_int_equal(sph_update_density(s), 0);
+    int n;
+    struct sph *s = free_block(2, 0.01, 0.02, blo, bhi, &n);
+    const struct sph_params p = s->prm;
+    assert_int_equal(n, 400);
     for (int i = 0; i < s->P.n; i++)
         s->P.rho[i] = p.rho0 * (i % 2 ? 0.97 : 1.02);
     struct sph_stats st;
