@@ -1261,8 +1261,6 @@ void sph_collide(struct sph *s)
     }
 }
 
-/* Remove the particles inside a sink (keeping the order of the others) and
- * count their volume m / rho0 as outflow. */
 int sph_in_sink(const struct sph *s, const double x[3])
 {
     for (int k = 0; k < s->nsinks; k++) {
@@ -1275,6 +1273,8 @@ int sph_in_sink(const struct sph *s, const double x[3])
     return 0;
 }
 
+/* Remove the particles inside a sink (keeping the order of the others) and
+ * count their volume m / rho0 as outflow. */
 void sph_sinks(struct sph *s)
 {
     if (!s->nsinks)

@@ -39,7 +39,8 @@
 enum {
     C_T, C_DT, C_STEPS, C_KE, C_DERR_MAX, C_DERR_MEAN, C_VMAX, C_FRONT, C_LEVEL, C_OUTFLOW,
     C_PARTICLES, C_REMOVED, C_TANK_VOLUME, C_Q, C_H_TOR, C_Q_TOR, C_JET_X, C_JET_SPEED,
-    C_JET_ANGLE, C_DENS_IT, C_DIV_IT, C_DENS_ERR, C_DIV_ERR, C_VISC_IT, C_COMP_MAX, C_COMP_MEAN, C_MECH, C_NCOLS
+    C_JET_ANGLE, C_DENS_IT, C_DIV_IT, C_DENS_ERR, C_DIV_ERR, C_VISC_IT, C_COMP_MAX, C_COMP_MEAN,
+    C_MECH, C_NCOLS
 };
 
 static const char *const sph_columns[C_NCOLS] = {
@@ -704,12 +705,14 @@ static int sph_scene_plots(void *self, const struct record_series *ts, const cha
     snprintf(path, sizeof path, "%s/energy.png", dir);
     /* with the mechanical energy where the potential one is defined: how far
      * it falls below the kinetic energy's start is what was dissipated */
-    int mech = isfinite(ss->pe0);
+    int mech = isfinite(ss->pe0), gone = ss->s->removed_domain + ss->s->removed_sink > 0;
     snprintf(title, sizeof title, "%s: %s", name,
              mech ? "kinetic energy, and kinetic + potential from the start's" : "kinetic energy");
     rc |= plot_columns(ts, C_KE, title, ss->s->prm.dim == 3 ? "E (J)" : "E (J/m)", path,
                        mech ? C_MECH : -1, mech ? "kinetic" : NULL,
-                       mech ? "kinetic + potential (lost: dissipated)" : NULL);
+                       !mech  ? NULL
+                       : gone ? "kinetic + potential (lost: dissipated, or gone with removed particles)"
+                              : "kinetic + potential (lost: dissipated)");
     snprintf(path, sizeof path, "%s/density_error.png", dir);
     snprintf(title, sizeof title, "%s: density error |rho - rho0| / rho0", name);
     rc |= plot_columns(ts, C_DERR_MAX, title, "density error", path, C_DERR_MEAN, "max",
