@@ -515,6 +515,14 @@ int sph_neighbours_build(struct sph *s)
     if (inside < 0)
         return -1;
     const int *order = s->grid.order;
+    if (inside < P->n) { /* particles left the domain: their energy goes with them */
+        double e = 0;
+        for (int i = 0; i < P->n; i++)
+            e += sph_energy(s, i);
+        for (int k = 0; k < inside; k++)
+            e -= sph_energy(s, order[k]);
+        s->removed_energy += e;
+    }
     double **arrs[] = {&P->x, &P->y, &P->z, &P->vx, &P->vy, &P->vz, &P->mu};
     for (int a = 0; a < 7; a++)
         permute(arrs[a], &s->spare, order, inside);
@@ -1285,6 +1293,7 @@ void sph_sinks(struct sph *s)
         double x[3] = {P->x[i], P->y[i], P->z[i]};
         if (sph_in_sink(s, x)) {
             s->removed_sink++;
+            s->removed_energy += sph_energy(s, i);
             s->outflow_volume += s->prm.mass / s->prm.rho0;
             continue;
         }
@@ -1555,6 +1564,26 @@ int sph_advance(struct sph *s, double t_end, char *err, size_t cap)
     return 0;
 }
 
+/* Particle i's potential energy -m g . (x - v dt / 2): at x - v dt / 2
+ * symplectic Euler's positions are in step with its velocities (a falling
+ * particle's x + v dt leads the exact fall by g dt t / 2, so its energy
+ * would seem to leak at a rate proportional to dt); there a fall keeps its
+ * energy exactly. */
+static inline double potential(const struct sph *s, int i)
+{
+    const struct sph_particles *P = &s->P;
+    const double *g = s->prm.g, hd = 0.5 * s->dt_last;
+    return -s->prm.mass * (g[0] * (P->x[i] - hd * P->vx[i]) + g[1] * (P->y[i] - hd * P->vy[i]) +
+                           g[2] * (P->z[i] - hd * P->vz[i]));
+}
+
+double sph_energy(const struct sph *s, int i)
+{
+    const struct sph_particles *P = &s->P;
+    const double v2 = P->vx[i] * P->vx[i] + P->vy[i] * P->vy[i] + P->vz[i] * P->vz[i];
+    return 0.5 * s->prm.mass * v2 + potential(s, i);
+}
+
 void sph_stats(const struct sph *s, const double *probe_lo, const double *probe_hi,
                struct sph_stats *st)
 {
@@ -1588,14 +1617,7 @@ void sph_stats(const struct sph *s, const double *probe_lo, const double *probe_
     for (int i = 0; i < P->n; i++) {
         double v2 = P->vx[i] * P->vx[i] + P->vy[i] * P->vy[i] + P->vz[i] * P->vz[i];
         st->kinetic_energy += 0.5 * m * v2;
-        /* at x - v dt / 2: symplectic Euler's positions lead its velocities
-         * by half a step (a falling particle's x + v dt drifts by g dt t / 2
-         * from the exact fall, so its energy would seem to leak at a rate
-         * proportional to dt); there they are in step, exactly for a fall */
-        const double hd = 0.5 * s->dt_last;
-        st->potential_energy -= m * (g[0] * (P->x[i] - hd * P->vx[i]) +
-                                     g[1] * (P->y[i] - hd * P->vy[i]) +
-                                     g[2] * (P->z[i] - hd * P->vz[i]));
+        st->potential_energy += potential(s, i);
         st->momentum[0] += m * P->vx[i];
         st->momentum[1] += m * P->vy[i];
         st->momentum[2] += m * P->vz[i];
@@ -1666,6 +1688,7 @@ int sph_save(const struct sph *s, struct ckpt *c)
     CKPT_PUT(c, s->removed_domain);
     CKPT_PUT(c, s->removed_sink);
     CKPT_PUT(c, s->outflow_volume);
+    CKPT_PUT(c, s->removed_energy);
     CKPT_PUT(c, s->min_pair_distance);
     CKPT_PUT(c, s->phase_seconds);
     CKPT_PUT(c, s->prm.max_speed);
@@ -1711,6 +1734,7 @@ int sph_load(struct sph *s, struct ckpt *c)
     CKPT_GET(c, s->removed_domain);
     CKPT_GET(c, s->removed_sink);
     CKPT_GET(c, s->outflow_volume);
+    CKPT_GET(c, s->removed_energy);
     CKPT_GET(c, s->min_pair_distance);
     CKPT_GET(c, s->phase_seconds);
     CKPT_GET(c, s->prm.max_speed);

@@ -438,9 +438,11 @@ static int sph_scene_sample(void *self, double *row, char *err, size_t cap)
     row[C_COMP_MEAN] = st.compression_mean;
     if (ss->nsamples_taken == 0)
         ss->pe0 = st.potential_energy;
-    /* kinetic plus potential relative to the start: what viscosity and the
-     * numerics dissipate (and a sink takes away) is what it loses */
-    row[C_MECH] = ss->mech_last = st.kinetic_energy + (st.potential_energy - ss->pe0);
+    /* kinetic plus potential relative to the start, with what the removed
+     * particles took: what viscosity and the numerics dissipate is what it
+     * loses */
+    row[C_MECH] = ss->mech_last =
+        st.kinetic_energy + (st.potential_energy - ss->pe0) + ss->s->removed_energy;
     if (ss->nsamples_taken == 0)
         ss->mech0 = ss->mech_last;
     row[C_VMAX] = st.v_max;
@@ -573,11 +575,10 @@ static void sph_scene_summary(void *self, cJSON *root)
     record_json_add(root, "compression_mean",
                     ss->nsamples_taken ? ss->comp_mean_sum / ss->nsamples_taken : NAN);
     /* the mechanical energy the run lost: viscosity's and the numerics'
-     * dissipation; not where particles left (they took theirs) or a
-     * surface's energy is part of the budget (surface tension) */
-    int kept = s->removed_domain + s->removed_sink == 0 && !(p->sigma > 0);
+     * dissipation; not where a surface's energy is part of the budget
+     * (surface tension) */
     record_json_add(root, "energy_dissipated",
-                    ss->nsamples_taken && kept ? ss->mech0 - ss->mech_last : NAN);
+                    ss->nsamples_taken && !(p->sigma > 0) ? ss->mech0 - ss->mech_last : NAN);
     record_json_add(root, "t_front_far", ss->t_front_far);
     if (ss->sc->verify.kind == VERIFY_DAM_BREAK) {
         record_json_add(root, "front_error_koshizuka_oka", ss->front_err[0]);
@@ -705,14 +706,13 @@ static int sph_scene_plots(void *self, const struct record_series *ts, const cha
     snprintf(path, sizeof path, "%s/energy.png", dir);
     /* with the mechanical energy where the potential one is defined: how far
      * it falls below the kinetic energy's start is what was dissipated */
-    int mech = isfinite(ss->pe0), gone = ss->s->removed_domain + ss->s->removed_sink > 0;
+    int mech = isfinite(ss->pe0);
     snprintf(title, sizeof title, "%s: %s", name,
              mech ? "kinetic energy, and kinetic + potential from the start's" : "kinetic energy");
     rc |= plot_columns(ts, C_KE, title, ss->s->prm.dim == 3 ? "E (J)" : "E (J/m)", path,
                        mech ? C_MECH : -1, mech ? "kinetic" : NULL,
-                       !mech  ? NULL
-                       : gone ? "kinetic + potential (lost: dissipated, or gone with removed particles)"
-                              : "kinetic + potential (lost: dissipated)");
+                       mech ? "kinetic + potential, the removed particles' too (lost: dissipated)"
+                            : NULL);
     snprintf(path, sizeof path, "%s/density_error.png", dir);
     snprintf(title, sizeof title, "%s: density error |rho - rho0| / rho0", name);
     rc |= plot_columns(ts, C_DERR_MAX, title, "density error", path, C_DERR_MEAN, "max",

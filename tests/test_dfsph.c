@@ -138,6 +138,25 @@ static void test_free_fall_energy(void **state)
     assert_double_equal(st.kinetic_energy, ke, 1e-9 * ke);
     assert_double_equal(mechanical(s), e0, 1e-9 * ke);
     sph_destroy(s);
+    /* the same fall through a sink (the left half of the block) and out of
+     * the domain's floor (the right half): the energy the removed particles
+     * take is counted, so the budget still closes */
+    s = scene_sim("[scene]\nname = fall\nkind = sph\ndim = 2\nduration = 1\ngravity = 0 -9.81\n"
+                  "[fluid]\nsolver = dfsph\nparticle_spacing = 0.02\nviscosity = 0\n"
+                  "artificial_viscosity = 0\ndt = 0.003\n"
+                  "[block]\nmin = 0 1\nmax = 0.2 1.2\n"
+                  "[sink]\nmin = -1 0.6\nmax = 0.1 0.75\n"
+                  "[domain]\nmin = -1 0.7\nmax = 1 1.5\n",
+                  &sc);
+    e0 = mechanical(s);
+    assert_int_equal(sph_advance(s, 0.3, err, sizeof err), 0);
+    print_message("    %ld through the sink, %ld out of the domain: their energy %.6g J/m, "
+                  "the budget's change %.3g J/m\n",
+                  s->removed_sink, s->removed_domain, s->removed_energy,
+                  mechanical(s) + s->removed_energy - e0);
+    assert_true(s->removed_sink > 0 && s->removed_domain > 0);
+    assert_double_equal(mechanical(s) + s->removed_energy, e0, 1e-9 * ke);
+    sph_destroy(s);
 }
 
 /* The 2D dam break at 2 cm (0.4 x 0.8 m of water, 800 particles, water's

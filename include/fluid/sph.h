@@ -219,6 +219,7 @@ struct sph {
     double v_max, a_max; /* of the last step */
     long removed_domain, removed_sink;
     double outflow_volume; /* m^3 (2D: m^2), volume of the particles the sinks took */
+    double removed_energy; /* J (2D: J/m), kinetic + potential (sph_energy) of the removed */
     double lattice_neighbours; /* neighbours of a particle in a full lattice */
     double phase_seconds[PH_COUNT];
     double *spare; /* scratch: the reorder buffer, then 1/rho for the force pass */
@@ -386,6 +387,10 @@ struct sph_stats {
     double min_pair_distance;   /* m, smallest fluid-fluid distance any density pass saw */
     int particles;
 };
+/* Particle i's kinetic plus potential energy, the potential -m g . (x - v
+ * dt_last / 2) (where symplectic Euler's positions are in step with its
+ * velocities: see sph_stats). */
+double sph_energy(const struct sph *s, int i);
 /* Diagnostics of the current state; probe may be NULL. */
 void sph_stats(const struct sph *s, const double *probe_lo, const double *probe_hi,
                struct sph_stats *st);
