@@ -115,17 +115,19 @@ static double mechanical(const struct sph *s)
  * a warm start with the pressure of the block's own depth (as when the
  * first step took every column to be standing on a floor) pushed it apart:
  * 0.015% more kinetic energy than the fall gives. */
+static const char fall[] =
+    "[scene]\nname = fall\nkind = sph\ndim = 2\nduration = 1\ngravity = 0 -9.81\n"
+    "[fluid]\nsolver = dfsph\nparticle_spacing = 0.02\nviscosity = 0\n"
+    "artificial_viscosity = 0\ndt = 0.003\n"
+    "[block]\nmin = 0 1\nmax = 0.2 1.2\n";
+
 static void test_free_fall_energy(void **state)
 {
     (void)state;
     struct scene sc;
-    struct sph *s = scene_sim(
-        "[scene]\nname = fall\nkind = sph\ndim = 2\nduration = 1\ngravity = 0 -9.81\n"
-        "[fluid]\nsolver = dfsph\nparticle_spacing = 0.02\nviscosity = 0\n"
-        "artificial_viscosity = 0\ndt = 0.003\n"
-        "[block]\nmin = 0 1\nmax = 0.2 1.2\n"
-        "[domain]\nmin = -1 -1\nmax = 1 1.5\n",
-        &sc);
+    char text[1024];
+    snprintf(text, sizeof text, "%s[domain]\nmin = -1 -1\nmax = 1 1.5\n", fall);
+    struct sph *s = scene_sim(text, &sc);
     char err[512];
     double e0 = mechanical(s);
     assert_int_equal(sph_advance(s, 0.3, err, sizeof err), 0);
@@ -141,13 +143,10 @@ static void test_free_fall_energy(void **state)
     /* the same fall through a sink (the left half of the block) and out of
      * the domain's floor (the right half): the energy the removed particles
      * take is counted, so the budget still closes */
-    s = scene_sim("[scene]\nname = fall\nkind = sph\ndim = 2\nduration = 1\ngravity = 0 -9.81\n"
-                  "[fluid]\nsolver = dfsph\nparticle_spacing = 0.02\nviscosity = 0\n"
-                  "artificial_viscosity = 0\ndt = 0.003\n"
-                  "[block]\nmin = 0 1\nmax = 0.2 1.2\n"
-                  "[sink]\nmin = -1 0.6\nmax = 0.1 0.75\n"
-                  "[domain]\nmin = -1 0.7\nmax = 1 1.5\n",
-                  &sc);
+    snprintf(text, sizeof text,
+             "%s[sink]\nmin = -1 0.6\nmax = 0.1 0.75\n[domain]\nmin = -1 0.7\nmax = 1 1.5\n",
+             fall);
+    s = scene_sim(text, &sc);
     e0 = mechanical(s);
     assert_int_equal(sph_advance(s, 0.3, err, sizeof err), 0);
     print_message("    %ld through the sink, %ld out of the domain: their energy %.6g J/m, "
