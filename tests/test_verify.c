@@ -102,11 +102,16 @@ static void test_implicit_corners_detected(void **state)
 
 /* The standing wave at 2 cm (40 x 12 particles, half the shipped
  * resolution), 3 s (two and a half periods): the first sloshing mode's
- * period within 3% of linear theory (measured 0.00%; 1.1% at 1 cm over 5
- * s), and a decay that is the numerics', not water's: the effective
- * viscosity it implies is thousands of times water's (measured 0.0123
- * m^2/s here, 7.1e-3 at 1 cm, 5.2e-3 at 5 mm, against 1e-6; the README
- * reports it beside the studies).  A cut surface that did not slosh would
+ * period within 10% of linear theory, and a decay that is the numerics',
+ * not water's: the effective viscosity it implies is thousands of times
+ * water's (measured 0.0154 m^2/s here, 6.1e-3 at 1 cm, against 1e-6; the
+ * README reports it beside the studies).  10%, not make verify's 3%: this
+ * coarse column's period is long and scattered.  Seven runs that differ
+ * only by round-off (max_density_error 0.98-1.02e-3, viscosity 0.9-1.1e-3)
+ * read it 0.3-7.2% long here (2.77% as shipped; a reordered sum in the
+ * pressure solve moved it to 5.7%), 0.1-3.7% at 2 cm over 5 s, against
+ * 0.5-1.5% for make verify's 1 cm over 5 s.  A dispersion relation without
+ * its tanh(k H) would be 16% off; a cut surface that did not slosh would
  * have no zero crossings and fail the period. */
 static void test_standing_wave(void **state)
 {
@@ -115,7 +120,7 @@ static void test_standing_wave(void **state)
     const char *sets[] = {"scene.duration=3", "fluid.particle_spacing=0.02",
                           "fluid.kernel_radius=0.04"};
     assert_int_equal(run("scenes/verification/standing_wave_2d.scene", sets, 3, r), 2);
-    assert_true(r[0].pass);
+    assert_true(r[0].error <= 0.10);
     assert_true(r[1].measured > 1e-3 && r[1].measured < 0.05);
 }
 
