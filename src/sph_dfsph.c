@@ -41,9 +41,6 @@
  * rho0) alpha_i / dt^2 (eq. 9) is its first sweep.  This is the form SPlisHSPlasH
  * uses today (a projected Jacobi on the pressure, as in IISPH), not the
  * paper's sum of clamped increments, which can only raise a stiffness.
- * The sweeps are accelerated by Chebyshev's semi-iteration (see solve()):
- * 3.0 times fewer in a settling 2D column, 1.9 times fewer in a 3D dam
- * break.
  * (Both release the same ~1 J/m from a 0.4 m column started on a square
  * lattice: the lattice rearranges under gravity, whatever the solver.)
  * Only compression is corrected (pr >= 0): a free surface is never pulled
@@ -388,10 +385,6 @@ static inline double predicted_compression(const struct sph *s, int i, double dt
     return rho + dt * rate - rho0 - (1.0 - share) * (rho - rho0);
 }
 
-/* Plain sweeps before the Chebyshev weights start (Wang 2015 waits some
- * sweeps for the error's high frequencies to go first) */
-#define CHEBYSHEV_START 2
-
 /* One solve (see the top): the stiffnesses pr_i >= 0 such that the pressure
  * accelerations, applied for dt, remove the predicted compression (density
  * solve) or the compressing part of the divergence (divergence solve).
@@ -443,30 +436,11 @@ static int solve(struct sph *s, double dt, int divergence, double *final)
         else
             pr[i] = 0.5 * pr[i];
     }
-    double err = 0, err_last = HUGE_VAL;
-    int it = 0, k = 0;
+    double err = 0;
+    int it = 0;
     const int min_it = divergence ? 1 : 2;
-    const double omega = d->omega, rho2 = SPH_DFSPH_CHEBYSHEV * SPH_DFSPH_CHEBYSHEV;
-    /* the sweeps accelerated by Chebyshev's semi-iteration (H. Wang, "A
-     * Chebyshev semi-iterative approach for accelerating projective and
-     * position-based dynamics", ACM TOG 34(6), 2015): sweep k + 1 goes to
-     * w (y - prev) + prev, y the Jacobi sweep's result and prev the
-     * stiffness before sweep k, with w_k from the spectral radius
-     * SPH_DFSPH_CHEBYSHEV of the sweep, then back onto pr >= 0.  A sweep
-     * that leaves half as much compression again as the one before
-     * restarts it (k = 0: plain sweeps; on every rise, 19.9 sweeps a step
-     * instead of 17.7 in hydrostatic_2d_dfsph).  A solve that converges
-     * within CHEBYSHEV_START sweeps (the divergence solve, mostly) is
-     * plain Jacobi. */
-    const int cheb = SPH_DFSPH_CHEBYSHEV > 0;
-    double *prev = d->dir, w = 1.0;
-    if (cheb)
-        memcpy(prev, pr, (size_t)n * sizeof *prev);
+    const double omega = d->omega;
     while (it < maxit) {
-        if (cheb)
-            w = k < CHEBYSHEV_START    ? 1.0
-                : k == CHEBYSHEV_START ? 2.0 / (2.0 - rho2)
-                                       : 4.0 / (4.0 - rho2 * w);
         pressure_accel(s, pr);
         accel_divergence(s, ap);
 #pragma omp parallel for schedule(static)
@@ -478,13 +452,7 @@ static int solve(struct sph *s, double dt, int divergence, double *final)
             /* relaxed Jacobi (omega = 1/2, less for wide kernels: see
              * sph_dfsph_omega), projected onto pr >= 0: a free surface is
              * never pulled together */
-            double y = fmax(pr[i] - omega * r * d->alpha[i] / tk, 0.0);
-            if (cheb) {
-                const double p0 = pr[i];
-                y = w == 1.0 ? y : fmax(w * (y - prev[i]) + prev[i], 0.0);
-                prev[i] = p0;
-            }
-            pr[i] = y;
+            pr[i] = fmax(pr[i] - omega * r * d->alpha[i] / tk, 0.0);
             res[i] = fmax(-r, 0.0);
         }
         /* summed in particle order, not by an OpenMP reduction: the
@@ -498,8 +466,6 @@ static int solve(struct sph *s, double dt, int divergence, double *final)
             err *= dt;
         if (err <= eta && it >= min_it)
             break;
-        k = err > 1.5 * err_last ? 0 : k + 1;
-        err_last = err;
     }
     pressure_accel(s, pr);
     apply_accel(s, dt);

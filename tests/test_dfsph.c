@@ -655,27 +655,24 @@ static void test_shortened_step_share(void **state)
 
 /* The tower's tank of sph_water_tower_2d (a 0.6 m column, orifice shut) at
  * 6 mm with solver = dfsph, the scene's own viscosities and max_iterations =
- * 30: the solve ends unconverged every few steps while the column settles,
- * and each time dt = auto halves the next steps.  (At SPlisHSPlasH's 100
- * the solve, since its Chebyshev acceleration, converges at every step
- * here, and the case would not exercise the halving.)  Without
- * compression_share each halving doubles the kick that removes the floor
- * row's compression, the next solve cannot converge either, and the run
- * stops at t = 0.017 s (five unconverged steps in a row; measured on a
- * build whose share is always 1; before the acceleration it did so at
- * 100 iterations, and with the default 300 and before SPH_DFSPH_DT_DEPTH
- * it blew up at 0.085 s, a particle at 68 m/s).  Now it settles: over five
- * frames (0.17 s) no particle moves faster than a fall through the whole
- * column, sqrt(2 g H) = 3.4 m/s (measured 0.54), and the kinetic energy
- * stays under 5% of the column's potential energy rho g H^2 W / 2 = 530
- * J/m (measured 0.57). */
+ * 100 (SPlisHSPlasH's): the solve ends unconverged every few steps while
+ * the column settles, and each time dt = auto halves the next steps.
+ * Before compression_share, each halving doubled the kick that removed the
+ * floor row's compression, the next solve could not converge either, and
+ * the run stopped at t = 0.017-0.019 s (five unconverged steps in a row; with
+ * the default 300 iterations and before SPH_DFSPH_DT_DEPTH it blew up at
+ * 0.085 s, a particle at 68 m/s).  Now it settles: over five frames (0.17
+ * s) no particle moves faster than a fall through the whole column,
+ * sqrt(2 g H) = 3.4 m/s (measured 0.87), and the kinetic energy stays under
+ * 5% of the column's potential energy rho g H^2 W / 2 = 530 J/m (measured
+ * 0.63). */
 static void test_tall_tank_survives(void **state)
 {
     (void)state;
     const char text[] =
         "[scene]\nname = tall\nkind = sph\ndim = 2\nduration = 0.2\ngravity = 0 -9.81\n"
         "[fluid]\nsolver = dfsph\nparticle_spacing = 0.006\nkernel_radius = 0.012\n"
-        "viscosity = 0.05\nartificial_viscosity = 0.05\nmax_iterations = 30\n"
+        "viscosity = 0.05\nartificial_viscosity = 0.05\nmax_iterations = 100\n"
         "[tank]\nopen_at = 0.5\n"
         "[block]\nmin = 0 0.5\nmax = 0.3 1.1\n"
         "[collider]\nshape = tank\nmin = 0 0.5\nmax = 0.3 1.3\norifice_diameter = 0.04\n"

@@ -179,14 +179,6 @@ struct sph_surface {
  * 1.1 ms.  Columns up to DEPTH spacings (the 0.4 m tanks of make verify at
  * 1 cm: 40) keep the cap above. */
 #define SPH_DFSPH_DT_DEPTH 50.0
-/* dfsph: the spectral radius of the solves' Jacobi sweep that their
- * Chebyshev acceleration assumes (sph_dfsph.c; 0 = plain sweeps).
- * Measured on hydrostatic_2d_dfsph's density solve (54.2 sweeps a step
- * plain): 24.5 at 0.9, 17.6 at 0.95, 11.6 at 0.98, 12.9 at 0.99, 10.7 at
- * 0.995 (with 19% more compression); on dam_break_3d with dfsph over 0.3 s
- * (8.9 plain): 5.1, 4.8 and 5.0 at 0.9, 0.95 and 0.98.  0.95: the larger
- * radii gain little more and were not measured on every case. */
-#define SPH_DFSPH_CHEBYSHEV 0.95
 /* dfsph: this many consecutive unconverged steps stop the run */
 #define SPH_DFSPH_UNCONVERGED_STEPS 5
 #define SPH_MAX_SINKS 8
