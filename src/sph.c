@@ -1204,9 +1204,7 @@ void sph_force_pass(struct sph *s)
                   : (s->prm.dim == 3 ? (per ? force_one3p : force_one3)
                                      : (per ? force_one2p : force_one2));
     double amax = 0;
-    /* dynamic: a splash's particles have few neighbours and a wall's many
-     * (the result does not depend on the schedule) */
-#pragma omp parallel for schedule(dynamic, 256) reduction(max : amax)
+#pragma omp parallel for schedule(static) reduction(max : amax)
     for (int i = 0; i < n; i++) {
         double a2 = one(s, i);
         amax = a2 > amax ? a2 : amax;

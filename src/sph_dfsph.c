@@ -63,8 +63,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <omp.h>
-
 #include "fluid/sph.h"
 #include "fluid/util.h"
 #include "sph_internal.h"
@@ -176,36 +174,6 @@ int sph_dfsph_reserve(struct sph_dfsph *d, int n)
     return 0;
 }
 
-/* The calling thread's share [*i0, *i1) of the particles in a pass over
- * the pairs: equal shares of the pairs, plus PER_PARTICLE for each
- * particle's own work, not equal numbers of particles.  A splash's
- * particles have few neighbours and a wall's many: with a static split of
- * the particles, one thread waited at every pass's barrier (OpenMP's
- * barriers took 10% of a 3D dam break's time, 3.6% with this).  What a
- * particle gets does not depend on the split: runs stay bitwise the same
- * for any number of threads. */
-#define PER_PARTICLE 4
-static void pair_share(const struct sph_dfsph *d, int n, int *i0, int *i1)
-{
-    const size_t t = (size_t)omp_get_thread_num(), nt = (size_t)omp_get_num_threads();
-    const size_t total = d->off[n] + PER_PARTICLE * (size_t)n;
-    int b[2];
-    for (size_t e = 0; e < 2; e++) {
-        /* the first particle with at least want of the work before it */
-        const size_t want = total / nt * (t + e) + total % nt * (t + e) / nt;
-        int lo = 0, hi = n;
-        while (lo < hi) {
-            int mid = lo + (hi - lo) / 2;
-            if (d->off[mid] + PER_PARTICLE * (size_t)mid < want)
-                lo = mid + 1;
-            else
-                hi = mid;
-        }
-        b[e] = t + e == nt ? n : lo;
-    }
-    *i0 = b[0], *i1 = b[1];
-}
-
 /* The step's pairs (sec. "Pairs" at the top): for each particle its fluid
  * neighbours j != i within h with g_ij = m grad W_ij, the sum B_i = sum_b
  * psi_b grad W_ib over its boundary neighbours, and alpha_i.  -1 on OOM. */
@@ -223,55 +191,51 @@ static int build_pairs(struct sph *s)
     int *nj = d->nj;
     float *gv = d->g;
     double *bs = d->bsum, *alpha = d->alpha;
-#pragma omp parallel
-    {
-        int i0, i1;
-        pair_share(d, n, &i0, &i1);
-        for (int i = i0; i < i1; i++) {
-            struct nbrs f, b;
-            fluid_nbrs(s, i, &f);
-            boundary_nbrs(s, i, &b);
-            size_t q = d->off[i], qend = d->off[i + 1];
-            double sx = 0, sy = 0, sz = 0, s2 = 0;
-            FOR_NBRS(f, jj, j)
-            {
-                if (j == i)
-                    continue;
-                double dx, dy, dz;
-                SEPARATION(g, per, dim, P->x[i], P->y[i], P->z[i], P->x[j], P->y[j], P->z[j], dx,
-                           dy, dz);
-                double r2 = dx * dx + dy * dy + dz * dz;
-                if (!(r2 < h2) || q == qend)
-                    continue;
-                /* float: the passes are bound by memory traffic; the sums below
-                 * and the solves use what is stored, so they stay consistent,
-                 * and g_ji = -g_ij exactly (momentum) */
-                double gw = m * grad_over_r(k, r2);
-                float g0 = (float)(gw * dx), g1 = (float)(gw * dy), g2 = (float)(gw * dz);
-                nj[q] = j;
-                gv[3 * q] = g0, gv[3 * q + 1] = g1, gv[3 * q + 2] = g2;
-                sx += g0, sy += g1, sz += g2;
-                s2 += (double)g0 * g0 + (double)g1 * g1 + (double)g2 * g2;
-                q++;
-            }
-            double bx = 0, by = 0, bz = 0;
-            FOR_NBRS(b, jj, j)
-            {
-                double dx, dy, dz;
-                SEPARATION(g, per, dim, P->x[i], P->y[i], P->z[i], s->B.x[j], s->B.y[j], s->B.z[j],
-                           dx, dy, dz);
-                double r2 = dx * dx + dy * dy + dz * dz;
-                if (!(r2 < h2))
-                    continue;
-                double gw = s->B.psi[j] * grad_over_r(k, r2);
-                bx += gw * dx, by += gw * dy, bz += gw * dz;
-            }
-            cnt[i] = (int)(q - d->off[i]);
-            bs[3 * i] = bx, bs[3 * i + 1] = by, bs[3 * i + 2] = bz;
-            sx += bx, sy += by, sz += bz;
-            double D = sx * sx + sy * sy + sz * sz + s2;
-            alpha[i] = D > 1e-30 ? 1.0 / D : 0.0;
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; i++) {
+        struct nbrs f, b;
+        fluid_nbrs(s, i, &f);
+        boundary_nbrs(s, i, &b);
+        size_t q = d->off[i], qend = d->off[i + 1];
+        double sx = 0, sy = 0, sz = 0, s2 = 0;
+        FOR_NBRS(f, jj, j)
+        {
+            if (j == i)
+                continue;
+            double dx, dy, dz;
+            SEPARATION(g, per, dim, P->x[i], P->y[i], P->z[i], P->x[j], P->y[j], P->z[j], dx,
+                       dy, dz);
+            double r2 = dx * dx + dy * dy + dz * dz;
+            if (!(r2 < h2) || q == qend)
+                continue;
+            /* float: the passes are bound by memory traffic; the sums below
+             * and the solves use what is stored, so they stay consistent,
+             * and g_ji = -g_ij exactly (momentum) */
+            double gw = m * grad_over_r(k, r2);
+            float g0 = (float)(gw * dx), g1 = (float)(gw * dy), g2 = (float)(gw * dz);
+            nj[q] = j;
+            gv[3 * q] = g0, gv[3 * q + 1] = g1, gv[3 * q + 2] = g2;
+            sx += g0, sy += g1, sz += g2;
+            s2 += (double)g0 * g0 + (double)g1 * g1 + (double)g2 * g2;
+            q++;
         }
+        double bx = 0, by = 0, bz = 0;
+        FOR_NBRS(b, jj, j)
+        {
+            double dx, dy, dz;
+            SEPARATION(g, per, dim, P->x[i], P->y[i], P->z[i], s->B.x[j], s->B.y[j], s->B.z[j],
+                       dx, dy, dz);
+            double r2 = dx * dx + dy * dy + dz * dz;
+            if (!(r2 < h2))
+                continue;
+            double gw = s->B.psi[j] * grad_over_r(k, r2);
+            bx += gw * dx, by += gw * dy, bz += gw * dz;
+        }
+        cnt[i] = (int)(q - d->off[i]);
+        bs[3 * i] = bx, bs[3 * i + 1] = by, bs[3 * i + 2] = bz;
+        sx += bx, sy += by, sz += bz;
+        double D = sx * sx + sy * sy + sz * sz + s2;
+        alpha[i] = D > 1e-30 ? 1.0 / D : 0.0;
     }
     return 0;
 }
@@ -289,20 +253,16 @@ static void pair_divergence(struct sph *s, const double *fx, const double *fy, c
     const double *bs = d->bsum;
     const float *gv = d->g;
     const int *nj = d->nj;
-#pragma omp parallel
-    {
-        int i0, i1;
-        pair_share(d, n, &i0, &i1);
-        for (int i = i0; i < i1; i++) {
-            const double xi = fx[w * i], yi = fy[w * i], zi = fz[w * i];
-            double r = xi * bs[3 * i] + yi * bs[3 * i + 1] + zi * bs[3 * i + 2];
-            for (size_t q = d->off[i], e = q + (size_t)d->cnt[i]; q < e; q++) {
-                const size_t j = w * (size_t)nj[q];
-                r += (xi - fx[j]) * gv[3 * q] + (yi - fy[j]) * gv[3 * q + 1] +
-                     (zi - fz[j]) * gv[3 * q + 2];
-            }
-            out[i] = r;
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; i++) {
+        const double xi = fx[w * i], yi = fy[w * i], zi = fz[w * i];
+        double r = xi * bs[3 * i] + yi * bs[3 * i + 1] + zi * bs[3 * i + 2];
+        for (size_t q = d->off[i], e = q + (size_t)d->cnt[i]; q < e; q++) {
+            const size_t j = w * (size_t)nj[q];
+            r += (xi - fx[j]) * gv[3 * q] + (yi - fy[j]) * gv[3 * q + 1] +
+                 (zi - fz[j]) * gv[3 * q + 2];
         }
+        out[i] = r;
     }
 }
 
@@ -323,18 +283,14 @@ static void pressure_accel(struct sph *s, const double *pr)
     const float *gv = d->g;
     const int *nj = d->nj;
     double *a3 = d->a3;
-#pragma omp parallel
-    {
-        int i0, i1;
-        pair_share(d, n, &i0, &i1);
-        for (int i = i0; i < i1; i++) {
-            double ki = pr[i], fx = ki * bs[3 * i], fy = ki * bs[3 * i + 1], fz = ki * bs[3 * i + 2];
-            for (size_t q = d->off[i], e = q + (size_t)d->cnt[i]; q < e; q++) {
-                double kij = ki + pr[nj[q]];
-                fx += kij * gv[3 * q], fy += kij * gv[3 * q + 1], fz += kij * gv[3 * q + 2];
-            }
-            a3[3 * i] = -fx, a3[3 * i + 1] = -fy, a3[3 * i + 2] = -fz;
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; i++) {
+        double ki = pr[i], fx = ki * bs[3 * i], fy = ki * bs[3 * i + 1], fz = ki * bs[3 * i + 2];
+        for (size_t q = d->off[i], e = q + (size_t)d->cnt[i]; q < e; q++) {
+            double kij = ki + pr[nj[q]];
+            fx += kij * gv[3 * q], fy += kij * gv[3 * q + 1], fz += kij * gv[3 * q + 2];
         }
+        a3[3 * i] = -fx, a3[3 * i + 1] = -fy, a3[3 * i + 2] = -fz;
     }
 }
 
@@ -713,66 +669,62 @@ static void pair_contact(struct sph *s, double dt)
         else
             wall_contact(s, i, dt, nw + 3 * i);
     }
-#pragma omp parallel
-    {
-        int i0, i1;
-        pair_share(d, n, &i0, &i1);
-        for (int i = i0; i < i1; i++) {
-            double ax = 0, ay = 0, az = 0;
-            const double *wi = nw + 3 * i;
-            for (size_t q = d->off[i], e = q + (size_t)d->cnt[i]; q < e; q++) {
-                const int j = d->nj[q];
-                double dx, dy, dz; /* the separation now */
-                SEPARATION(g, per, dim, P->x[i], P->y[i], P->z[i], P->x[j], P->y[j], P->z[j], dx, dy,
-                           dz);
-                const double wx = P->vx[i] - P->vx[j], wy = P->vy[i] - P->vy[j],
-                             wz = P->vz[i] - P->vz[j];
-                double ex, ey, ez; /* after the step */
-                SEPARATION(g, per, dim, P->x[i] + dt * P->vx[i], P->y[i] + dt * P->vy[i],
-                           P->z[i] + dt * P->vz[i], P->x[j] + dt * P->vx[j],
-                           P->y[j] + dt * P->vy[j], P->z[j] + dt * P->vz[j], ex, ey, ez);
-                const double r2 = ex * ex + ey * ey + ez * ez, d2 = dx * dx + dy * dy + dz * dz,
-                             w2 = wx * wx + wy * wy + wz * wz;
-                /* farther than rc + dt |w| (bounded by twice the sum of the
-                 * squares): never within rc during the step; nearly every pair,
-                 * and a branch that predicts well */
-                if (!(r2 < rc2) && !(d2 < 2.0 * (rc2 + dt * dt * w2)))
-                    continue;
-                double u = 0, nv[3] = {0, 0, 0};
-                if (r2 < rc2 && r2 > 0) { /* along the predicted separation */
-                    const double r = sqrt(r2);
-                    nv[0] = ex / r, nv[1] = ey / r, nv[2] = ez / r;
-                    u = wx * nv[0] + wy * nv[1] + wz * nv[2];
-                }
-                if (!(u < 0)) {
-                    /* or closing now and closer than rc somewhere along the step
-                     * (passing through each other): along the separation now.
-                     * The closest point is at t = -d.w / w^2 if that is within
-                     * the step (else it is the end, not within rc), where the
-                     * distance^2 is d^2 - (d.w)^2 / w^2 */
-                    const double dw = dx * wx + dy * wy + dz * wz;
-                    if (!(dw < 0) || !(-dw < dt * w2) || !(d2 * w2 - dw * dw < rc2 * w2) ||
-                        !(d2 > 0))
-                        continue;
-                    const double r = sqrt(d2);
-                    nv[0] = dx / r, nv[1] = dy / r, nv[2] = dz / r;
-                    u = dw / r;
-                }
-                /* i is pushed along n, j along -n */
-                const double *wj = nw + 3 * (size_t)j;
-                const double ci = wi[0] * nv[0] + wi[1] * nv[1] + wi[2] * nv[2],
-                             cj = wj[0] * nv[0] + wj[1] * nv[1] + wj[2] * nv[2];
-                const double ai = ci < 0 ? ci : 0.0, aj = cj > 0 ? cj : 0.0;
-                const double den = 2.0 - ai * ai - aj * aj; /* t_i.n + t_j.n */
-                if (!(den > 1e-6))
-                    continue;
-                const double lam = -u / den;
-                ax += lam * (nv[0] - ai * wi[0]);
-                ay += lam * (nv[1] - ai * wi[1]);
-                az += lam * (nv[2] - ai * wi[2]);
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; i++) {
+        double ax = 0, ay = 0, az = 0;
+        const double *wi = nw + 3 * i;
+        for (size_t q = d->off[i], e = q + (size_t)d->cnt[i]; q < e; q++) {
+            const int j = d->nj[q];
+            double dx, dy, dz; /* the separation now */
+            SEPARATION(g, per, dim, P->x[i], P->y[i], P->z[i], P->x[j], P->y[j], P->z[j], dx, dy,
+                       dz);
+            const double wx = P->vx[i] - P->vx[j], wy = P->vy[i] - P->vy[j],
+                         wz = P->vz[i] - P->vz[j];
+            double ex, ey, ez; /* after the step */
+            SEPARATION(g, per, dim, P->x[i] + dt * P->vx[i], P->y[i] + dt * P->vy[i],
+                       P->z[i] + dt * P->vz[i], P->x[j] + dt * P->vx[j],
+                       P->y[j] + dt * P->vy[j], P->z[j] + dt * P->vz[j], ex, ey, ez);
+            const double r2 = ex * ex + ey * ey + ez * ez, d2 = dx * dx + dy * dy + dz * dz,
+                         w2 = wx * wx + wy * wy + wz * wz;
+            /* farther than rc + dt |w| (bounded by twice the sum of the
+             * squares): never within rc during the step; nearly every pair,
+             * and a branch that predicts well */
+            if (!(r2 < rc2) && !(d2 < 2.0 * (rc2 + dt * dt * w2)))
+                continue;
+            double u = 0, nv[3] = {0, 0, 0};
+            if (r2 < rc2 && r2 > 0) { /* along the predicted separation */
+                const double r = sqrt(r2);
+                nv[0] = ex / r, nv[1] = ey / r, nv[2] = ez / r;
+                u = wx * nv[0] + wy * nv[1] + wz * nv[2];
             }
-            dvx[i] = ax, dvy[i] = ay, dvz[i] = az;
+            if (!(u < 0)) {
+                /* or closing now and closer than rc somewhere along the step
+                 * (passing through each other): along the separation now.
+                 * The closest point is at t = -d.w / w^2 if that is within
+                 * the step (else it is the end, not within rc), where the
+                 * distance^2 is d^2 - (d.w)^2 / w^2 */
+                const double dw = dx * wx + dy * wy + dz * wz;
+                if (!(dw < 0) || !(-dw < dt * w2) || !(d2 * w2 - dw * dw < rc2 * w2) ||
+                    !(d2 > 0))
+                    continue;
+                const double r = sqrt(d2);
+                nv[0] = dx / r, nv[1] = dy / r, nv[2] = dz / r;
+                u = dw / r;
+            }
+            /* i is pushed along n, j along -n */
+            const double *wj = nw + 3 * (size_t)j;
+            const double ci = wi[0] * nv[0] + wi[1] * nv[1] + wi[2] * nv[2],
+                         cj = wj[0] * nv[0] + wj[1] * nv[1] + wj[2] * nv[2];
+            const double ai = ci < 0 ? ci : 0.0, aj = cj > 0 ? cj : 0.0;
+            const double den = 2.0 - ai * ai - aj * aj; /* t_i.n + t_j.n */
+            if (!(den > 1e-6))
+                continue;
+            const double lam = -u / den;
+            ax += lam * (nv[0] - ai * wi[0]);
+            ay += lam * (nv[1] - ai * wi[1]);
+            az += lam * (nv[2] - ai * wi[2]);
         }
+        dvx[i] = ax, dvy[i] = ay, dvz[i] = az;
     }
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < n; i++) {
