@@ -422,6 +422,7 @@ static const char *const vtk_format_names[] = {"ascii", "binary", NULL};
 static const char *const solver_names[] = {"mueller", "dfsph", NULL};
 static const char *const block_shape_names[] = {"box", "ball", NULL};
 static const char *const visc_method_names[] = {"auto", "explicit", "implicit", NULL};
+static const char *const acceleration_names[] = {"none", "chebyshev", NULL};
 /* index = bit mask of the axes (x 1, y 2, z 4) */
 static const char *const axes_names[] = {"none", "x", "y", "x y", "z", "x z", "y z", "x y z", NULL};
 static const char *const verify_names[] = {"none", "hydrostatic", "still_water", "poiseuille",
@@ -515,6 +516,11 @@ static const struct key_def keys[] = {
      "incompressible, Bender and Koschier 2017)"},
     {"fluid", "max_density_error", T_NUM, FL(max_density_error), "1e-3", 0, 0.5, F_LO_OPEN, K_SPH,
      NULL, "", "dfsph: mean compression the constant-density solve stops at (fraction of rho0)"},
+    {"fluid", "solve_acceleration", T_ENUM, FL(solve_acceleration), "none", 0, 0, 0, K_SPH,
+     acceleration_names, "",
+     "dfsph: none (the density solve's plain Jacobi sweeps) | chebyshev (Wang 2015: about "
+     "half the sweeps, but a smoother pressure error at the same max_density_error: pair it "
+     "with max_density_error = 2.5e-4)"},
     {"fluid", "max_divergence_error", T_NUM, FL(max_divergence_error), "1e-3", 0, 0.5, F_LO_OPEN,
      K_SPH, NULL, "", "dfsph: mean drho/dt dt / rho0 the divergence solve stops at"},
     {"fluid", "max_iterations", T_INT, FL(max_iterations), "300", 1, 100000, 0, K_SPH, NULL, "",

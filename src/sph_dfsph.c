@@ -41,6 +41,8 @@
  * rho0) alpha_i / dt^2 (eq. 9) is its first sweep.  This is the form SPlisHSPlasH
  * uses today (a projected Jacobi on the pressure, as in IISPH), not the
  * paper's sum of clamped increments, which can only raise a stiffness.
+ * fluid.solve_acceleration = chebyshev accelerates the density solve's
+ * sweeps by Chebyshev's semi-iteration (see solve()).
  * (Both release the same ~1 J/m from a 0.4 m column started on a square
  * lattice: the lattice rearranges under gravity, whatever the solver.)
  * Only compression is corrected (pr >= 0): a free surface is never pulled
@@ -341,6 +343,10 @@ static inline double predicted_compression(const struct sph *s, int i, double dt
     return rho + dt * rate - rho0 - (1.0 - share) * (rho - rho0);
 }
 
+/* solve_acceleration = chebyshev: plain sweeps before the Chebyshev
+ * weights start (Wang 2015 lets the error's high frequencies go first) */
+#define CHEBYSHEV_START 2
+
 /* One solve (see the top): the stiffnesses pr_i >= 0 such that the pressure
  * accelerations, applied for dt, remove the predicted compression (density
  * solve) or the compressing part of the divergence (divergence solve).
@@ -395,8 +401,29 @@ static int solve(struct sph *s, double dt, int divergence, double *final)
     double err = 0;
     int it = 0;
     const int min_it = divergence ? 1 : 2;
-    const double omega = d->omega;
+    const double omega = d->omega, rho2 = SPH_DFSPH_CHEBYSHEV * SPH_DFSPH_CHEBYSHEV;
+    /* fluid.solve_acceleration = chebyshev: the density solve's sweeps
+     * accelerated by Chebyshev's semi-iteration (H. Wang, "A Chebyshev
+     * semi-iterative approach for accelerating projective and
+     * position-based dynamics", ACM TOG 34(6), 2015).  From sweep
+     * CHEBYSHEV_START on, the stiffness goes to w (y - prev) + prev, y the
+     * plain sweep's result and prev the stiffness before the sweep before,
+     * with w from the sweep's spectral radius SPH_DFSPH_CHEBYSHEV, then back
+     * onto pr >= 0.  It meets the stopping criterion in about half the
+     * sweeps but with a smooth pressure error the criterion hardly sees (a
+     * smooth error changes the density little): at max_density_error = 1e-3
+     * the settled 3D tank of hydrostatic_3d read its pressure 3.9% low; at
+     * 2.5e-4 it keeps every row of the tanks at the plain solve's cost at
+     * 1e-3 (docs/NOTES.md, "Stop 31"). */
+    const int cheb = !divergence && s->prm.solve_acceleration == SPH_ACCEL_CHEBYSHEV;
+    double *prev = d->dir, w = 1.0;
+    if (cheb)
+        memcpy(prev, pr, (size_t)n * sizeof *prev);
     while (it < maxit) {
+        if (cheb)
+            w = it < CHEBYSHEV_START    ? 1.0
+                : it == CHEBYSHEV_START ? 2.0 / (2.0 - rho2)
+                                        : 4.0 / (4.0 - rho2 * w);
         pressure_accel(s, pr);
         accel_divergence(s, ap);
 #pragma omp parallel for schedule(static)
@@ -408,7 +435,13 @@ static int solve(struct sph *s, double dt, int divergence, double *final)
             /* relaxed Jacobi (omega = 1/2, less for wide kernels: see
              * sph_dfsph_omega), projected onto pr >= 0: a free surface is
              * never pulled together */
-            pr[i] = fmax(pr[i] - omega * r * d->alpha[i] / tk, 0.0);
+            double y = fmax(pr[i] - omega * r * d->alpha[i] / tk, 0.0);
+            if (cheb) {
+                const double p0 = pr[i];
+                y = w == 1.0 ? y : fmax(w * (y - prev[i]) + prev[i], 0.0);
+                prev[i] = p0;
+            }
+            pr[i] = y;
             res[i] = fmax(-r, 0.0);
         }
         /* summed in particle order, not by an OpenMP reduction: the

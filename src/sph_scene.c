@@ -124,6 +124,7 @@ void sph_params_from_scene(struct sph_params *p, const struct scene *sc)
     p->solver = f->solver;
     p->max_density_error = f->max_density_error;
     p->max_divergence_error = f->max_divergence_error;
+    p->solve_acceleration = f->solve_acceleration;
     p->max_iterations = f->max_iterations;
     p->closed = !f->free_surface;
     p->p_background = f->background_pressure;

@@ -71,7 +71,7 @@ static void test_block_in_a_solid_is_a_bad_scene(void **state)
     assert_string_equal(err, want);
     /* and prints no listing that says "ok" beside the error */
     const char *bin = getenv("FLUID_BIN") ? getenv("FLUID_BIN") : "build/fluid";
-    char cmd[600], text[4096];
+    char cmd[600], text[32768];
     snprintf(cmd, sizeof cmd, "'%s' check '%s' 2>/dev/null", bin, scene);
     FILE *p = popen(cmd, "r");
     assert_non_null(p);

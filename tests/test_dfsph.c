@@ -708,6 +708,71 @@ static void test_tall_tank_survives(void **state)
 }
 
 
+/* fluid.solve_acceleration = chebyshev on a 2D column (0.2 x 0.3 m at 1
+ * cm, h = 2 spacings) settling from the hydrostatic start for 0.3 s at
+ * max_density_error = 2.5e-4: the density solve takes under half the plain
+ * solve's sweeps (sampled every 0.01 s: measured 37.3 against 120.5 a
+ * step), and the interior's mean pressure (two kernel radii from the walls
+ * and the surface) is within 3% of rho0 g (H - y) (measured 1.7% low) and
+ * no further from it than the plain solve's (5.0% low: still settling),
+ * with the mean compression within a quarter of the plain solve's
+ * (measured 0.064% and 0.061%).  Without the projection onto pr >= 0
+ * the interior read 1206 Pa, with a constant weight of 1.6 instead of
+ * Chebyshev's 1191 Pa: both fail. */
+static void test_chebyshev_acceleration(void **state)
+{
+    (void)state;
+    double sweeps[2], pressure[2], hydro[2], comp[2];
+    for (int a = 0; a < 2; a++) {
+        char text[1024];
+        snprintf(text, sizeof text,
+                 "[scene]\nname = cheb\nkind = sph\ndim = 2\nduration = 0.3\ngravity = 0 -9.81\n"
+                 "[fluid]\nsolver = dfsph\nparticle_spacing = 0.01\nkernel_radius = 0.02\n"
+                 "viscosity = 0.001\nartificial_viscosity = 0\nmax_density_error = 2.5e-4\n"
+                 "solve_acceleration = %s\n"
+                 "[block]\nmin = 0 0\nmax = 0.2 0.3\n"
+                 "[collider]\nshape = box\ninside = true\nmin = 0 0\nmax = 0.2 0.5\n",
+                 a ? "chebyshev" : "none");
+        struct scene sc;
+        struct sph *s = scene_sim(text, &sc);
+        assert_int_equal(s->prm.solve_acceleration, a ? SPH_ACCEL_CHEBYSHEV : SPH_ACCEL_NONE);
+        char err[512];
+        long total = 0;
+        int samples = 0;
+        for (int k = 1; k <= 30; k++) {
+            int rc = sph_advance(s, 0.01 * k, err, sizeof err);
+            if (rc)
+                print_error("%s\n", err);
+            assert_int_equal(rc, 0);
+            total += s->dfsph.density_iterations;
+            samples++;
+        }
+        struct sph_stats st;
+        sph_update_density(s);
+        sph_stats(s, NULL, NULL, &st);
+        /* the interior, two kernel radii from the walls and the surface */
+        double sum = 0, hsum = 0;
+        int nb = 0;
+        for (int i = 0; i < s->P.n; i++)
+            if (s->P.y[i] > 0.04 && s->P.y[i] < 0.26 && s->P.x[i] > 0.04 && s->P.x[i] < 0.16)
+                sum += s->P.p[i], hsum += 1000 * 9.81 * (0.3 - s->P.y[i]), nb++;
+        assert_true(nb > 100);
+        sweeps[a] = (double)total / samples;
+        pressure[a] = sum / nb;
+        hydro[a] = hsum / nb;
+        comp[a] = st.compression_mean;
+        sph_destroy(s);
+    }
+    print_message("    sweeps a step %.1f (plain) / %.1f (chebyshev); interior pressure "
+                  "%.1f / %.1f Pa (rho0 g depth %.1f / %.1f); compression %.3g / %.3g\n",
+                  sweeps[0], sweeps[1], pressure[0], pressure[1], hydro[0], hydro[1], comp[0],
+                  comp[1]);
+    assert_true(sweeps[1] < 0.5 * sweeps[0]);
+    assert_double_equal(pressure[1], hydro[1], 0.03 * hydro[1]);
+    assert_true(fabs(pressure[1] - hydro[1]) < fabs(pressure[0] - hydro[0]) + 0.01 * hydro[1]);
+    assert_true(comp[1] < 1.25 * comp[0]);
+}
+
 /* dt = auto's cap for a deep fluid (SPH_DFSPH_DT_DEPTH): a column 0.6 m
  * deep at 4 mm (150 spacings) steps at most 0.08 sqrt(50) s / sqrt(g D) =
  * 0.933 ms instead of 0.08 sqrt(s / g) = 1.615 ms (the tower's tank there
@@ -777,6 +842,7 @@ int main(void)
         cmocka_unit_test(test_artificial_viscosity_limit),
         cmocka_unit_test(test_shortened_step_share),
         cmocka_unit_test(test_tall_tank_survives),
+        cmocka_unit_test(test_chebyshev_acceleration),
         cmocka_unit_test(test_depth_cap),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

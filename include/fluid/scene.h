@@ -78,6 +78,7 @@ struct scene_fluid {
     int solver;                  /* enum sph_solver */
     double max_density_error;    /* dfsph, fraction */
     double max_divergence_error; /* dfsph, fraction */
+    int solve_acceleration;      /* enum sph_acceleration, dfsph */
     int max_iterations;          /* dfsph */
     int free_surface;            /* bool, dfsph: false = the fluid fills a closed or periodic domain */
     double background_pressure;  /* Pa */

@@ -58,6 +58,7 @@ enum sph_boundary_mode { SPH_BOUNDARY_PARTICLES = 0, SPH_BOUNDARY_IMPLICIT = 1 }
 /* auto: implicit where the explicit term's step, h^2 rho0 / (8 mu), is below
  * the step the pressure side takes (sph_viscosity.c) */
 enum sph_visc_method { SPH_VISC_AUTO = 0, SPH_VISC_EXPLICIT = 1, SPH_VISC_IMPLICIT = 2 };
+enum sph_acceleration { SPH_ACCEL_NONE = 0, SPH_ACCEL_CHEBYSHEV = 1 };
 
 enum sph_phase { PH_GRID, PH_DENSITY, PH_FORCES, PH_INTEGRATE, PH_COLLIDE, PH_COUNT };
 
@@ -86,6 +87,7 @@ struct sph_params {
     int solver;        /* enum sph_solver */
     double max_density_error;    /* dfsph: mean compression target, fraction of rho0 */
     double max_divergence_error; /* dfsph: mean drho/dt dt / rho0 target */
+    int solve_acceleration;      /* dfsph: enum sph_acceleration (the density solve) */
     int max_iterations;          /* dfsph: per solve */
     int closed;                  /* dfsph: the fluid fills its domain (no free surface): the
                                   * solves are two-sided (sph_dfsph.c) */
@@ -179,6 +181,13 @@ struct sph_surface {
  * 1.1 ms.  Columns up to DEPTH spacings (the 0.4 m tanks of make verify at
  * 1 cm: 40) keep the cap above. */
 #define SPH_DFSPH_DT_DEPTH 50.0
+/* dfsph with solve_acceleration = chebyshev: the spectral radius of the
+ * density solve's Jacobi sweep that Chebyshev's semi-iteration assumes
+ * (sph_dfsph.c).  Sweeps a step measured on hydrostatic_2d_dfsph (54.2
+ * plain): 24.5 at 0.9, 17.6 at 0.95, 11.6 at 0.98, 12.9 at 0.99, 10.7 at
+ * 0.995 (with 19% more compression); on the 3D dam break's first 0.3 s
+ * (8.9 plain): 5.1, 4.8 and 5.0 at 0.9, 0.95 and 0.98. */
+#define SPH_DFSPH_CHEBYSHEV 0.95
 /* dfsph: this many consecutive unconverged steps stop the run */
 #define SPH_DFSPH_UNCONVERGED_STEPS 5
 #define SPH_MAX_SINKS 8
