@@ -420,10 +420,10 @@ static int solve(struct sph *s, double dt, int divergence, double *final)
     if (cheb)
         memcpy(prev, pr, (size_t)n * sizeof *prev);
     while (it < maxit) {
-        if (cheb)
-            w = it < CHEBYSHEV_START    ? 1.0
-                : it == CHEBYSHEV_START ? 2.0 / (2.0 - rho2)
-                                        : 4.0 / (4.0 - rho2 * w);
+        /* this sweep extrapolates: Chebyshev's weight w_k */
+        const int extrapolate = cheb && it >= CHEBYSHEV_START;
+        if (extrapolate)
+            w = it == CHEBYSHEV_START ? 2.0 / (2.0 - rho2) : 4.0 / (4.0 - rho2 * w);
         pressure_accel(s, pr);
         accel_divergence(s, ap);
 #pragma omp parallel for schedule(static)
@@ -438,7 +438,8 @@ static int solve(struct sph *s, double dt, int divergence, double *final)
             double y = fmax(pr[i] - omega * r * d->alpha[i] / tk, 0.0);
             if (cheb) {
                 const double p0 = pr[i];
-                y = w == 1.0 ? y : fmax(w * (y - prev[i]) + prev[i], 0.0);
+                if (extrapolate)
+                    y = fmax(w * (y - prev[i]) + prev[i], 0.0);
                 prev[i] = p0;
             }
             pr[i] = y;
