@@ -176,6 +176,8 @@ bench: $(BUILD)/fluid
 	$(BUILD)/fluid bench --dim 3 --particles 100000 --steps 50 --threads 2
 	$(BUILD)/fluid bench --dim 2 --particles 100000 --steps 50 --threads 2
 	$(BUILD)/fluid bench --dim 3 --particles 100000 --steps 20 --threads 2 --solver dfsph
+	$(BUILD)/fluid bench --dim 3 --particles 100000 --steps 20 --threads 2 --solver dfsph \
+	    --solve-acceleration chebyshev --max-density-error 2.5e-4
 
 # Verification cases against analytic answers (scenes/verification/); the
 # table is the README's "Verification" section; every case runs with both solvers.

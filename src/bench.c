@@ -36,6 +36,8 @@ static int arg_int(const char *opt, const char *v, int lo, int hi, int *out)
 int bench_main(int argc, char **argv)
 {
     int dim = 3, particles = 100000, steps = 50, threads = 0, brute = 0, json = 0, dfsph = 0;
+    int cheb = 0;
+    double tol = 1e-3; /* dfsph: max_density_error, the key's default */
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -55,6 +57,14 @@ int bench_main(int argc, char **argv)
         else if (!strcmp(a, "--solver")) {
             if (!strcmp(v, "dfsph")) dfsph = 1;
             else if (strcmp(v, "mueller")) rc = -1, fprintf(stderr, "fluid bench: --solver: expected mueller or dfsph, got %s\n", v);
+        } else if (!strcmp(a, "--solve-acceleration")) {
+            if (!strcmp(v, "chebyshev")) cheb = 1;
+            else if (strcmp(v, "none")) rc = -1, fprintf(stderr, "fluid bench: --solve-acceleration: expected none or chebyshev, got %s\n", v);
+        } else if (!strcmp(a, "--max-density-error")) {
+            char *end;
+            tol = strtod(v, &end);
+            if (!*v || *end || !(tol > 0 && tol <= 0.5))
+                rc = -1, fprintf(stderr, "fluid bench: --max-density-error: expected a number > 0 and <= 0.5, got \"%s\"\n", v);
         } else if (!strcmp(a, "--neighbours")) {
             if (!strcmp(v, "brute")) brute = 1;
             else if (strcmp(v, "grid")) rc = -1, fprintf(stderr, "fluid bench: --neighbours: expected grid or brute\n");
@@ -65,6 +75,11 @@ int bench_main(int argc, char **argv)
         if (rc)
             return 2;
         i++;
+    }
+    if ((cheb || tol != 1e-3) && !dfsph) {
+        fprintf(stderr, "fluid bench: --solve-acceleration and --max-density-error are "
+                        "dfsph's (add --solver dfsph)\n");
+        return 2;
     }
     if (threads > 0)
         omp_set_num_threads(threads);
@@ -91,7 +106,8 @@ int bench_main(int argc, char **argv)
         p.solver = SPH_DFSPH;
         p.mu = 0.001;
         p.alpha = 0;
-        p.max_density_error = 1e-3;
+        p.max_density_error = tol;
+        p.solve_acceleration = cheb ? SPH_ACCEL_CHEBYSHEV : SPH_ACCEL_NONE;
         p.max_divergence_error = 1e-3;
         p.max_iterations = 300;
         p.dt_fixed = sph_dfsph_dt_max(&p);
@@ -170,21 +186,26 @@ int bench_main(int argc, char **argv)
                "\"neighbours\": \"%s\", \"particle_steps_per_second\": %.6g, "
                "\"mean_neighbours\": %.4g, \"boundary_particles\": %d, "
                "\"mean_boundary_neighbours\": %.4g, \"ms_per_step\": %.4g, "
-               "\"bytes_per_particle\": %.4g, \"solver\": \"%s\", \"dt\": %.6g, "
+               "\"bytes_per_particle\": %.4g, \"solver\": \"%s\", \"solve_acceleration\": "
+               "\"%s\", \"max_density_error\": %.6g, \"dt\": %.6g, "
                "\"wall_seconds_per_simulated_second\": %.6g, \"iterations_per_step\": %.4g, "
                "\"phase_ms\": {",
                n, steps, threads, dim, brute ? "brute" : "grid", pss, st.mean_neighbours,
                s->B.n, st.mean_boundary_neighbours,
                1e3 * wall / steps, sph_bytes_per_particle(s), dfsph ? "dfsph" : "mueller",
-               dt_mean, per_sim, dfsph ? its / steps : 0.0);
+               cheb ? "chebyshev" : "none", dfsph ? tol : 0.0, dt_mean, per_sim,
+               dfsph ? its / steps : 0.0);
         for (int i = 0; i < PH_COUNT; i++)
             printf("%s\"%s\": %.4g", i ? ", " : "", names[i], 1e3 * s->phase_seconds[i] / steps);
         printf("}}\n");
     } else {
         printf("fluid bench: %dD dam-break block, %d particles, %d steps, %d thread%s, %s "
-               "neighbours, solver %s\n",
+               "neighbours, solver %s",
                dim, n, steps, threads, threads > 1 ? "s" : "", brute ? "brute-force" : "grid",
                dfsph ? "dfsph" : "mueller");
+        if (dfsph)
+            printf(" (%s sweeps to max_density_error %g)", cheb ? "Chebyshev" : "Jacobi", tol);
+        printf("\n");
         printf("  particle-steps per second  %.3g\n", pss);
         printf("  dt                         %.3g ms (%s)\n", 1e3 * dt_mean,
                dfsph ? "mean of dt = auto: at most 0.08 sqrt(s / g)" : "0.25 h / c");

@@ -38,7 +38,8 @@ static const struct {
     {"study", "  fluid study STUDY [--jobs N] [--no-video] [--numerics]   a shipped study\n"
               "                                    (scenes/studies/)\n"},
     {"bench", "  fluid bench [--dim 2|3] [--particles N] [--steps K] [--threads N]\n"
-              "              [--solver mueller|dfsph] [--neighbours grid|brute] [--json]\n"},
+              "              [--solver mueller|dfsph] [--neighbours grid|brute] [--json]\n"
+              "              [--solve-acceleration none|chebyshev] [--max-density-error E]\n"},
     {"verify", "  fluid verify [SCENE...] [--set ...] [--solver mueller|dfsph|both]\n"
                "                  verification cases against their analytic answers (default:\n"
                "                  scenes/verification/*.scene; both: each case with each solver)\n"},

@@ -284,10 +284,69 @@ static void test_verify_solver_rows(void **state)
     assert_non_null(strstr(out, "| - | - | - | - | FAIL |"));
 }
 
+/* `fluid bench --json` of a small 2D DFSPH block (1980 particles, 10
+ * steps, 1 thread) with the density solve as given; *its the iterations a
+ * step.  Returns the "solve_acceleration" it reports (static buffer). */
+static const char *bench_dfsph(const char *accel, double *its, double *tol)
+{
+    static char got[32];
+    const char *bin = getenv("FLUID_BIN") ? getenv("FLUID_BIN") : "build/fluid";
+    char cmd[768];
+    snprintf(cmd, sizeof cmd,
+             "%s bench --dim 2 --particles 2000 --steps 10 --threads 1 --solver dfsph "
+             "--max-density-error 2.5e-4 --solve-acceleration %s --json",
+             bin, accel);
+    FILE *p = popen(cmd, "r");
+    assert_non_null(p);
+    char out[4096];
+    size_t n = fread(out, 1, sizeof out - 1, p);
+    out[n] = '\0';
+    assert_int_equal(pclose(p), 0);
+    cJSON *j = cJSON_Parse(out);
+    assert_non_null(j);
+    const cJSON *a = cJSON_GetObjectItemCaseSensitive(j, "solve_acceleration");
+    const cJSON *i = cJSON_GetObjectItemCaseSensitive(j, "iterations_per_step");
+    const cJSON *t = cJSON_GetObjectItemCaseSensitive(j, "max_density_error");
+    assert_true(cJSON_IsString(a) && cJSON_IsNumber(i) && cJSON_IsNumber(t));
+    snprintf(got, sizeof got, "%s", a->valuestring);
+    *its = i->valuedouble, *tol = t->valuedouble;
+    cJSON_Delete(j);
+    return got;
+}
+
+/* fluid bench's density-solve options: bad values and Mueller's solver are
+ * usage errors; with DFSPH they reach the solve (Chebyshev's sweeps take
+ * fewer iterations to the same tolerance: measured 7.2 against 8.8 a step,
+ * divergence solve included). */
+static void test_bench_solve_options(void **state)
+{
+    (void)state;
+    char err[4096];
+    assert_int_equal(run_fluid(err, sizeof err, "bench", "--solve-acceleration", "chebyshev",
+                               NULL),
+                     2);
+    assert_non_null(strstr(err, "add --solver dfsph"));
+    assert_int_equal(run_fluid(err, sizeof err, "bench", "--solver", "dfsph",
+                               "--solve-acceleration", "fast", NULL),
+                     2);
+    assert_non_null(strstr(err, "expected none or chebyshev, got fast"));
+    assert_int_equal(run_fluid(err, sizeof err, "bench", "--solver", "dfsph",
+                               "--max-density-error", "0", NULL),
+                     2);
+    assert_non_null(strstr(err, "--max-density-error: expected a number > 0"));
+    double plain, cheb, tol;
+    assert_string_equal(bench_dfsph("none", &plain, &tol), "none");
+    assert_true(tol == 2.5e-4);
+    assert_string_equal(bench_dfsph("chebyshev", &cheb, &tol), "chebyshev");
+    print_message("    iterations a step: %.2f plain, %.2f chebyshev\n", plain, cheb);
+    assert_true(cheb < plain);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_help_version),
+        cmocka_unit_test(test_bench_solve_options),
         cmocka_unit_test(test_readme_keys_current),
         cmocka_unit_test(test_bad_scene_exits_2_and_writes_nothing),
         cmocka_unit_test(test_block_in_a_solid_is_a_bad_scene),
