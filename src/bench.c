@@ -36,8 +36,8 @@ static int arg_int(const char *opt, const char *v, int lo, int hi, int *out)
 int bench_main(int argc, char **argv)
 {
     int dim = 3, particles = 100000, steps = 50, threads = 0, brute = 0, json = 0, dfsph = 0;
-    int cheb = 0;
-    double tol = 1e-3; /* dfsph: max_density_error, the key's default */
+    int cheb = 0, solve_opts = 0; /* dfsph: the density solve's options given */
+    double tol = 1e-3;            /* dfsph: max_density_error, the key's default */
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -58,10 +58,12 @@ int bench_main(int argc, char **argv)
             if (!strcmp(v, "dfsph")) dfsph = 1;
             else if (strcmp(v, "mueller")) rc = -1, fprintf(stderr, "fluid bench: --solver: expected mueller or dfsph, got %s\n", v);
         } else if (!strcmp(a, "--solve-acceleration")) {
+            solve_opts = 1;
             if (!strcmp(v, "chebyshev")) cheb = 1;
             else if (strcmp(v, "none")) rc = -1, fprintf(stderr, "fluid bench: --solve-acceleration: expected none or chebyshev, got %s\n", v);
         } else if (!strcmp(a, "--max-density-error")) {
             char *end;
+            solve_opts = 1;
             tol = strtod(v, &end);
             if (!*v || *end || !(tol > 0 && tol <= 0.5))
                 rc = -1, fprintf(stderr, "fluid bench: --max-density-error: expected a number > 0 and <= 0.5, got \"%s\"\n", v);
@@ -76,7 +78,7 @@ int bench_main(int argc, char **argv)
             return 2;
         i++;
     }
-    if ((cheb || tol != 1e-3) && !dfsph) {
+    if (solve_opts && !dfsph) {
         fprintf(stderr, "fluid bench: --solve-acceleration and --max-density-error are "
                         "dfsph's (add --solver dfsph)\n");
         return 2;
@@ -182,18 +184,21 @@ int bench_main(int argc, char **argv)
     static const char *const names[PH_COUNT] = {"grid", "density", "forces", "integrate",
                                                 "collide"};
     if (json) {
+        char tol_json[32] = "null"; /* mueller: no pressure solve */
+        if (dfsph)
+            snprintf(tol_json, sizeof tol_json, "%.6g", tol);
         printf("{\"particles\": %d, \"steps\": %d, \"threads\": %d, \"dim\": %d, "
                "\"neighbours\": \"%s\", \"particle_steps_per_second\": %.6g, "
                "\"mean_neighbours\": %.4g, \"boundary_particles\": %d, "
                "\"mean_boundary_neighbours\": %.4g, \"ms_per_step\": %.4g, "
                "\"bytes_per_particle\": %.4g, \"solver\": \"%s\", \"solve_acceleration\": "
-               "\"%s\", \"max_density_error\": %.6g, \"dt\": %.6g, "
+               "%s, \"max_density_error\": %s, \"dt\": %.6g, "
                "\"wall_seconds_per_simulated_second\": %.6g, \"iterations_per_step\": %.4g, "
                "\"phase_ms\": {",
                n, steps, threads, dim, brute ? "brute" : "grid", pss, st.mean_neighbours,
                s->B.n, st.mean_boundary_neighbours,
                1e3 * wall / steps, sph_bytes_per_particle(s), dfsph ? "dfsph" : "mueller",
-               cheb ? "chebyshev" : "none", dfsph ? tol : 0.0, dt_mean, per_sim,
+               !dfsph ? "null" : cheb ? "\"chebyshev\"" : "\"none\"", tol_json, dt_mean, per_sim,
                dfsph ? its / steps : 0.0);
         for (int i = 0; i < PH_COUNT; i++)
             printf("%s\"%s\": %.4g", i ? ", " : "", names[i], 1e3 * s->phase_seconds[i] / steps);

@@ -326,6 +326,7 @@ static void test_bench_solve_options(void **state)
                                NULL),
                      2);
     assert_non_null(strstr(err, "add --solver dfsph"));
+    assert_int_equal(run_fluid(err, sizeof err, "bench", "--max-density-error", "1e-3", NULL), 2);
     assert_int_equal(run_fluid(err, sizeof err, "bench", "--solver", "dfsph",
                                "--solve-acceleration", "fast", NULL),
                      2);
