@@ -258,28 +258,46 @@ static void test_unconverged_stops(void **state)
     sph_destroy(s);
 }
 
+/* 1 and 2 threads give bitwise the same run: the plain density solve and
+ * the Chebyshev one of the shipped 3D scenes (its extrapolation and its
+ * error sums are per particle and in particle order as well). */
 static void test_threads_bitwise(void **state)
 {
     (void)state;
     int saved = omp_get_max_threads();
-    struct sph *s[2];
-    struct scene sc[2];
-    char err[512];
-    for (int t = 0; t < 2; t++) {
-        omp_set_num_threads(t + 1);
-        s[t] = scene_sim(column, &sc[t]);
-        assert_int_equal(sph_advance(s[t], 0.1, err, sizeof err), 0);
+    static const char cheb[] = "solve_acceleration = chebyshev\nmax_density_error = 2.5e-4\n";
+    for (int v = 0; v < 2; v++) {
+        char text[2048];
+        snprintf(text, sizeof text, "%s", column);
+        if (v) { /* the keys after "solver = dfsph" */
+            char *f = strstr(text, "solver = dfsph\n");
+            assert_non_null(f);
+            f += strlen("solver = dfsph\n");
+            assert_true(strlen(text) + strlen(cheb) < sizeof text);
+            memmove(f + strlen(cheb), f, strlen(f) + 1);
+            memcpy(f, cheb, strlen(cheb));
+        }
+        struct sph *s[2];
+        struct scene sc[2];
+        char err[512];
+        for (int t = 0; t < 2; t++) {
+            omp_set_num_threads(t + 1);
+            s[t] = scene_sim(text, &sc[t]);
+            assert_int_equal(s[t]->prm.solve_acceleration,
+                             v ? SPH_ACCEL_CHEBYSHEV : SPH_ACCEL_NONE);
+            assert_int_equal(sph_advance(s[t], 0.1, err, sizeof err), 0);
+        }
+        omp_set_num_threads(saved);
+        assert_int_equal(s[0]->P.n, s[1]->P.n);
+        assert_int_equal(s[0]->steps, s[1]->steps);
+        size_t bytes = (size_t)s[0]->P.n * sizeof(double);
+        assert_memory_equal(s[0]->P.x, s[1]->P.x, bytes);
+        assert_memory_equal(s[0]->P.y, s[1]->P.y, bytes);
+        assert_memory_equal(s[0]->P.vy, s[1]->P.vy, bytes);
+        assert_memory_equal(s[0]->P.p, s[1]->P.p, bytes);
+        sph_destroy(s[0]);
+        sph_destroy(s[1]);
     }
-    omp_set_num_threads(saved);
-    assert_int_equal(s[0]->P.n, s[1]->P.n);
-    assert_int_equal(s[0]->steps, s[1]->steps);
-    size_t bytes = (size_t)s[0]->P.n * sizeof(double);
-    assert_memory_equal(s[0]->P.x, s[1]->P.x, bytes);
-    assert_memory_equal(s[0]->P.y, s[1]->P.y, bytes);
-    assert_memory_equal(s[0]->P.vy, s[1]->P.vy, bytes);
-    assert_memory_equal(s[0]->P.p, s[1]->P.p, bytes);
-    sph_destroy(s[0]);
-    sph_destroy(s[1]);
 }
 
 static void test_dambreak_comparison(void **state)
