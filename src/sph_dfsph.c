@@ -416,9 +416,7 @@ static int solve(struct sph *s, double dt, int divergence, double *final)
      * 2.5e-4 it keeps every row of the tanks at the plain solve's cost at
      * 1e-3 (docs/NOTES.md, "Stop 31"). */
     const int cheb = !divergence && s->prm.solve_acceleration == SPH_ACCEL_CHEBYSHEV;
-    double *prev = d->dir, w = 1.0;
-    if (cheb)
-        memcpy(prev, pr, (size_t)n * sizeof *prev);
+    double *prev = d->dir, w = 1.0; /* set by every sweep before it is read */
     while (it < maxit) {
         /* this sweep extrapolates: Chebyshev's weight w_k */
         const int extrapolate = cheb && it >= CHEBYSHEV_START;
