@@ -230,17 +230,27 @@ static void test_momentum_conserved(void **state)
     }
 }
 
+/* scene (a [fluid] section with "solver = dfsph") with keys (whole lines)
+ * added after that line, into out */
+static void with_fluid_keys(char *out, size_t cap, const char *scene, const char *keys)
+{
+    static const char at[] = "solver = dfsph\n";
+    assert_true(strlen(scene) + strlen(keys) < cap);
+    snprintf(out, cap, "%s", scene);
+    char *f = strstr(out, at);
+    assert_non_null(f);
+    f += strlen(at);
+    memmove(f + strlen(keys), f, strlen(f) + 1);
+    memcpy(f, keys, strlen(keys));
+}
+
 static void test_unconverged_stops(void **state)
 {
     (void)state;
     /* One iteration allowed and a target no solve reaches: the run stops
      * after SPH_DFSPH_UNCONVERGED_STEPS steps with the time, step and error. */
     char text[1024];
-    snprintf(text, sizeof text, "%s", column);
-    char *f = strstr(text, "solver = dfsph\n");
-    assert_non_null(f);
-    memmove(f + 15 + 44, f + 15, strlen(f + 15) + 1);
-    memcpy(f + 15, "max_iterations = 1\nmax_density_error = 1e-9\n", 44);
+    with_fluid_keys(text, sizeof text, column, "max_iterations = 1\nmax_density_error = 1e-9\n");
     struct scene sc;
     struct sph *s = scene_sim(text, &sc);
     char err[512] = "";
@@ -268,15 +278,7 @@ static void test_threads_bitwise(void **state)
     static const char cheb[] = "solve_acceleration = chebyshev\nmax_density_error = 2.5e-4\n";
     for (int v = 0; v < 2; v++) {
         char text[2048];
-        snprintf(text, sizeof text, "%s", column);
-        if (v) { /* the keys after "solver = dfsph" */
-            char *f = strstr(text, "solver = dfsph\n");
-            assert_non_null(f);
-            f += strlen("solver = dfsph\n");
-            assert_true(strlen(text) + strlen(cheb) < sizeof text);
-            memmove(f + strlen(cheb), f, strlen(f) + 1);
-            memcpy(f, cheb, strlen(cheb));
-        }
+        with_fluid_keys(text, sizeof text, column, v ? cheb : "");
         struct sph *s[2];
         struct scene sc[2];
         char err[512];
