@@ -1715,6 +1715,7 @@ int sph_save(const struct sph *s, struct ckpt *c)
         CKPT_PUT(c, df->divergence_error);
         CKPT_PUT(c, df->unconverged_steps);
         CKPT_PUT(c, df->dt_scale);
+        CKPT_PUT(c, df->prediction_gap);
         if (have) {
             ckpt_put(c, df->kappa, n * sizeof(double));
             ckpt_put(c, df->kappa_v, n * sizeof(double));
@@ -1767,6 +1768,7 @@ int sph_load(struct sph *s, struct ckpt *c)
         CKPT_GET(c, df->divergence_error);
         CKPT_GET(c, df->unconverged_steps);
         CKPT_GET(c, df->dt_scale);
+        CKPT_GET(c, df->prediction_gap);
         if (!c->bad && have) {
             if (sph_dfsph_reserve(df, P->cap))
                 return -1;

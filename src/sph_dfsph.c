@@ -15,7 +15,10 @@
  *   -> the constant-density solve: v* such that the density predicted at
  *      t + dt is rho0 (sec. 4.1, warm started; a step that dt = auto
  *      shortened for the solve's sake removes only its share of the
- *      compression it starts with: compression_share)
+ *      compression it starts with: compression_share), stopping below
+ *      max_density_error by the gap the last steps measured between the
+ *      density it predicted and the one summed at the moved positions
+ *      (measure_gap, SPH_DFSPH_GAP_STEPS)
  *   -> pairs about to come closer than SPH_DFSPH_CONTACT spacings stop
  *      approaching (a free surface has no pressure to keep them apart), and
  *      particles about to come within the collision guard's distance of a
@@ -358,7 +361,9 @@ static int solve(struct sph *s, double dt, int divergence, double *final)
     struct sph_particles *P = &s->P;
     const int n = P->n, maxit = s->prm.max_iterations;
     const double rho0 = s->prm.rho0;
-    const double eta = divergence ? s->prm.max_divergence_error : s->prm.max_density_error;
+    double eta = divergence ? s->prm.max_divergence_error : s->prm.max_density_error;
+    if (!divergence) /* the tolerance bounds the fluid's compression (SPH_DFSPH_GAP_STEPS) */
+        eta -= fmin(fmax(d->prediction_gap, 0.0), SPH_DFSPH_GAP_SHARE * eta);
     /* pr in p / rho^2, kept between steps as it is: the pressure that holds
      * a column up does not depend on dt (storing pr dt^2, as SPlisHSPlasH
      * does, scales it by (dt_old / dt_new)^2 when dt changes: a step
@@ -769,6 +774,22 @@ static void pair_contact(struct sph *s, double dt)
     }
 }
 
+/* The density the last step's position update added to its solve's
+ * prediction, into the running mean of SPH_DFSPH_GAP_STEPS steps (summed in
+ * particle order: the same for any number of threads). */
+static void measure_gap(struct sph *s)
+{
+    const struct sph_particles *P = &s->P;
+    struct sph_dfsph *d = &s->dfsph;
+    if (P->n == 0)
+        return;
+    double c = 0;
+    for (int i = 0; i < P->n; i++)
+        c += fmax(P->rho[i] - s->prm.rho0, 0.0);
+    const double gap = c / P->n / s->prm.rho0 - d->density_error;
+    d->prediction_gap += (gap - d->prediction_gap) / SPH_DFSPH_GAP_STEPS;
+}
+
 int sph_dfsph_step(struct sph *s, double dt, char *err, size_t cap)
 {
     struct sph_particles *P = &s->P;
@@ -784,6 +805,8 @@ int sph_dfsph_step(struct sph *s, double dt, char *err, size_t cap)
         snprintf(err, cap, "out of memory for the first step's pressure");
         return -2;
     }
+    if (s->steps > 0 && !s->prm.closed)
+        measure_gap(s);
     if (build_pairs(s)) {
         snprintf(err, cap, "out of memory for the pressure solve's pairs");
         return -2;

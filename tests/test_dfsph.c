@@ -28,10 +28,12 @@ static void test_column_at_rest(void **state)
     (void)state;
     /* A 0.2 m column, 20 x 20 particles, settles for 1.5 s (dt = auto).
      * Then, averaged over ten snapshots 0.05 s apart:
-     * - the mean compression max(rho - rho0, 0) / rho0 stays within twice
-     *   fluid.max_density_error (1e-3): the solve meets its target for the
-     *   predicted density, the summed one at the next step differs by the
-     *   step's O(dt^2) position error;
+     * - the mean compression max(rho - rho0, 0) / rho0 stays within
+     *   fluid.max_density_error (1e-3): the solve stops below its target by
+     *   the gap between the density it predicts and the one summed at the
+     *   moved positions, measured over the last steps (SPH_DFSPH_GAP_STEPS;
+     *   measured 0.0997%, 0.101% when the solve stopped at the tolerance
+     *   itself);
      * - the pressure in the bulk (a kernel radius off the floor, two off the
      *   walls and the surface) is hydrostatic within 5%: measured 1.4-3.9%
      *   high on the 0.4 m column of the verification suite, from the cubic
@@ -62,7 +64,7 @@ static void test_column_at_rest(void **state)
                   "%d iterations in the last step\n",
                   comp, sp / sh, nb, s->dfsph.density_iterations);
     assert_true(nb > 500);
-    assert_true(comp <= 2 * s->prm.max_density_error);
+    assert_true(comp <= s->prm.max_density_error);
     assert_double_equal(sp / sh, 1.0, 0.05);
     sph_destroy(s);
 }
@@ -440,7 +442,9 @@ static void test_jacobi_bound(void **state)
 /* A 0.2 m column with a kernel of 3 spacings (as the surface-tension scenes
  * use) under gravity: with omega = 1/2 it blew up at 0.11 s (a particle at
  * 2.4 rho0); it must stand for 1 s, compressed by less than twice the
- * solve's target on average.  And no two of its particles may come closer
+ * solve's target on average (a single snapshot while it still settles:
+ * measured 0.109%, 0.130% before the solve made room for its prediction's
+ * gap).  And no two of its particles may come closer
  * than 0.2 spacings (the contact's 0.3 less what a step lets through): the
  * walls cannot hold the first row at this width, which sits on the
  * collision guard's plane, and there the guard set pairs on one point

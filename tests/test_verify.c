@@ -42,9 +42,10 @@ static void test_poiseuille(void **state)
  *   1% target (measured 1.89% here, 1.70% at full size: the cubic kernel's
  *   gradient on a disordered set of ~12 neighbours, 1.5% weak), asserted
  *   within 3% so that a regression shows.  The mean compression of the
- *   summed density sits at the solve's target, 0.1% (measured 0.101% here,
- *   0.100% at full size: the solve stops on the density it predicts, the
- *   next step sums it), asserted within twice that.
+ *   summed density within the solve's target, 0.1% (measured 0.0994% here,
+ *   0.0999% at full size; 0.101% and 0.1002% when the solve stopped on the
+ *   density it predicts, without the gap the next step sums on top of it:
+ *   SPH_DFSPH_GAP_STEPS).
  * - mueller (weakly compressible, c = 10 m/s): corners within 2%, no close
  *   pairs; its interior pressure is high (measured: slope 4.4% over rho g,
  *   bottom 2.6%; 6.0% and 4.4% at full size), asserted within 8% and 5%.
@@ -62,7 +63,7 @@ static void test_hydrostatic_2d(void **state)
     assert_true(r[2].pass); /* corners */
     assert_true(r[3].pass); /* min pair distance */
     assert_true(r[0].error <= 0.03);
-    assert_true(r[4].measured > 0 && r[4].measured <= 2e-3); /* mean compression */
+    assert_true(r[4].measured > 0 && r[4].pass); /* mean compression */
     const char *setm[] = {"fluid.particle_spacing=0.02", "fluid.kernel_radius=0.06"};
     assert_int_equal(run("scenes/verification/hydrostatic_2d.scene", setm, 2, r), 5);
     assert_true(r[2].pass);
@@ -86,6 +87,25 @@ static void test_hydrostatic_3d_corners(void **state)
     assert_int_equal(run("scenes/verification/hydrostatic_3d.scene", sets, 3, r), 5);
     assert_true(r[2].pass);
     assert_true(r[3].pass);
+}
+
+/* The same 3D tank with the divergence-free solver: its mean compression,
+ * summed at the moved positions, within fluid.max_density_error (1e-3).
+ * The solve stops on the compression it predicts linearly; the summed one
+ * is larger by the step's second-order error (SPH_DFSPH_GAP_STEPS), which
+ * the solve now measures and stops below.  Measured here: 0.094%; 0.116%
+ * when the solve stopped at the tolerance itself (0.107% on make verify's
+ * 0.4 m tank, 0.0996% now). */
+static void test_hydrostatic_3d_compression(void **state)
+{
+    (void)state;
+    struct verify_row r[VERIFY_MAX_ROWS];
+    const char *sets[] = {"fluid.particle_spacing=0.04", "fluid.kernel_radius=0.08",
+                          "scene.duration=2", "fluid.solver=dfsph",
+                          "fluid.artificial_viscosity=0"};
+    assert_int_equal(run("scenes/verification/hydrostatic_3d.scene", sets, 5, r), 5);
+    assert_true(r[4].pass);
+    assert_true(r[4].measured > 0.5e-3); /* the solve stops near its target, not far below */
 }
 
 /* The implicit walls, kept for comparison, are measurably wrong in corners:
@@ -236,6 +256,7 @@ int main(void)
         cmocka_unit_test(test_poiseuille),
         cmocka_unit_test(test_hydrostatic_2d),
         cmocka_unit_test(test_hydrostatic_3d_corners),
+        cmocka_unit_test(test_hydrostatic_3d_compression),
         cmocka_unit_test(test_implicit_corners_detected),
         cmocka_unit_test(test_standing_wave),
         cmocka_unit_test(test_swings),

@@ -116,6 +116,8 @@ struct sph_dfsph {
     int cap;
     int density_iterations, divergence_iterations; /* of the last step */
     double density_error, divergence_error;        /* final, of the last step */
+    double prediction_gap; /* the density the positions' update adds to the solve's
+                              prediction, averaged (see SPH_DFSPH_GAP_STEPS) */
     int unconverged_steps; /* consecutive steps that hit max_iterations */
     double omega;          /* the Jacobi sweeps' relaxation (sph_dfsph_omega) */
     double dt_scale;       /* dt = auto: the CFL step times this (halved when unconverged;
@@ -188,6 +190,28 @@ struct sph_surface {
  * 0.995 (with 19% more compression); on the 3D dam break's first 0.3 s
  * (8.9 plain): 5.1, 4.8 and 5.0 at 0.9, 0.95 and 0.98. */
 #define SPH_DFSPH_CHEBYSHEV 0.95
+/* dfsph: the density solve stops on the compression it predicts linearly,
+ * rho + dt D rho / Dt; the density summed at the moved positions is larger
+ * by the kernel's curvature over the step (second order in dt v / h) and
+ * by the contact step and the collision guard.  Each step measures that
+ * gap (the mean compression at its start less the last solve's final
+ * figure), averages it over about this many steps (an exponential mean:
+ * single steps of a settled 3D tank scatter it from 3.5e-5 to 1.6e-4 of
+ * rho0), and the solve stops that much below fluid.max_density_error, so
+ * that the tolerance bounds the fluid's compression, not its prediction's.
+ * Measured at the default 1e-3 (make verify): hydrostatic_3d [dfsph]
+ * 0.107% before, 0.0996% after, hydrostatic_2d_dfsph 0.1002% and 0.0999%;
+ * in a trial on the step's own gap instead of the mean, the 3D tank's
+ * pressure slope read 2.19% (0.18% before, 0.31% with the mean). */
+#define SPH_DFSPH_GAP_STEPS 50
+/* ... and at most this share of the tolerance.  The gap does not shrink
+ * with the tolerance (8e-5 of rho0 in hydrostatic_3d's tank at 1e-3; the 3D
+ * dam break at 2.5e-4 compresses 2.2e-4 beyond it), so a tight one cannot
+ * absorb it: at 2.5e-4
+ * (the 3D DFSPH scenes' Chebyshev solve) the first 0.3 s of
+ * dam_break_3d_dfsph took 10% longer with this share (0.041% compression
+ * instead of 0.047%) and 17% longer with half (0.037%). */
+#define SPH_DFSPH_GAP_SHARE 0.25
 /* dfsph: this many consecutive unconverged steps stop the run */
 #define SPH_DFSPH_UNCONVERGED_STEPS 5
 #define SPH_MAX_SINKS 8
