@@ -6,7 +6,8 @@
  *
  *   hydrostatic  a column at rest in a box container (gravity along -y):
  *                the slope of p(y) against rho0 g, the bottom pressure (the
- *                fit extrapolated to the floor) against rho0 g H with H =
+ *                fit extrapolated to the floor; within 2%, 1% with DFSPH:
+ *                TANK_BOTTOM) against rho0 g H with H =
  *                N s^d / floor area, the density of the particles within 1.5
  *                spacings of every submerged corner and edge of the box
  *                against rho0, the smallest fluid-fluid distance, and the
@@ -94,6 +95,10 @@
  * the column breathes within max_density_error; ten snapshots then left the
  * bottom pressure 38% off where the average over 300 steps is 4% off) */
 #define TANK_SAMPLES 100
+/* the tanks' bottom pressure against rho0 g H: Mueller's weakly
+ * compressible fluid within 2%, the divergence-free solver's within 1% */
+#define TANK_BOTTOM 0.02
+#define TANK_BOTTOM_DFSPH 0.01
 /* the tanks' mean compression bound: DFSPH's default max_density_error */
 #define TANK_COMPRESSION 1e-3
 #define SAMPLES 100      /* kinetic energy samples (Taylor-Green) */
@@ -269,7 +274,10 @@ static int case_tank(const struct scene *sc, struct sph *s, int kind, struct ver
              rho_fit);
     row(&rows[0], name, q, fits ? sb / fits : NAN, rho_fit * g, 0.01, 0);
     snprintf(q, sizeof q, "bottom pressure (Pa) vs rho0 g H, H = %.4g m", H);
-    row(&rows[1], name, q, fits ? sa / fits : NAN, rho0 * g * H, 0.02, 0);
+    /* issue 9's 2% for the weakly compressible fluid; the incompressible
+     * solver's target is 1% (issue 10) */
+    row(&rows[1], name, q, fits ? sa / fits : NAN, rho0 * g * H,
+        s->prm.solver == SPH_DFSPH ? TANK_BOTTOM_DFSPH : TANK_BOTTOM, 0);
     snprintf(q, sizeof q, "corner/edge density / hydrostatic (kg/m^3, %d particles)", ncorner);
     row(&rows[2], name, q, rho0 * (1 + corner / ns), rho0, 0.02, 0);
     snprintf(q, sizeof q, "min_pair_distance / spacing (bound %.2f)", MIN_PAIR_FRACTION);

@@ -37,9 +37,10 @@ static void test_poiseuille(void **state)
 /* The 2D tank at spacing 0.02 (20 x 20 particles), both solvers.  The
  * pressure is fitted two kernel radii off the walls, the floor and the
  * surface, over 100 samples of the last 20% (verify.c).
- * - dfsph: bottom pressure within 2% of rho0 g H (measured 0.83%), corners
+ * - dfsph: bottom pressure within 1% of rho0 g H (issue 10's target for
+ *   the incompressible solver; measured 0.70%), corners
  *   within 2%, no pair closer than a quarter spacing; the slope misses its
- *   1% target (measured 1.89% here, 1.70% at full size: the cubic kernel's
+ *   1% target (measured 1.79% here, 1.56% at full size: the cubic kernel's
  *   gradient on a disordered set of ~12 neighbours, 1.5% weak), asserted
  *   within 3% so that a regression shows.  The mean compression of the
  *   summed density within the solve's target, 0.1% (measured 0.0994% here,
