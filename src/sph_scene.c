@@ -39,7 +39,7 @@
 enum {
     C_T, C_DT, C_STEPS, C_KE, C_DERR_MAX, C_DERR_MEAN, C_VMAX, C_FRONT, C_LEVEL, C_OUTFLOW,
     C_PARTICLES, C_REMOVED, C_TANK_VOLUME, C_Q, C_H_TOR, C_Q_TOR, C_JET_X, C_JET_SPEED,
-    C_JET_ANGLE, C_DENS_IT, C_DIV_IT, C_DENS_ERR, C_DIV_ERR, C_VISC_IT, C_COMP_MAX, C_COMP_MEAN,
+    C_JET_ANGLE, C_DENS_IT, C_DIV_IT, C_DENS_ERR, C_DIV_ERR, C_DENS_GAP, C_VISC_IT, C_COMP_MAX, C_COMP_MEAN,
     C_MECH, C_NCOLS
 };
 
@@ -48,7 +48,7 @@ static const char *const sph_columns[C_NCOLS] = {
     "front_x", "level", "outflow_volume", "particles", "removed", "tank_volume", "q",
     "h_torricelli", "q_torricelli", "jet_x", "jet_speed", "jet_angle", "density_iterations",
     "divergence_iterations", "density_solve_error", "divergence_solve_error",
-    "viscosity_iterations", "compression_max", "compression_mean", "mechanical_energy"};
+    "density_solve_gap", "viscosity_iterations", "compression_max", "compression_mean", "mechanical_energy"};
 
 /* ---- scene -> solver ------------------------------------------------------- */
 
@@ -464,6 +464,7 @@ static int sph_scene_sample(void *self, double *row, char *err, size_t cap)
     row[C_DIV_IT] = df ? d->divergence_iterations : NAN;
     row[C_DENS_ERR] = df ? d->density_error : NAN;
     row[C_DIV_ERR] = df ? d->divergence_error : NAN;
+    row[C_DENS_GAP] = df ? d->prediction_gap : NAN;
     /* implicit viscosity: the last step's conjugate-gradient iterations */
     int vi = ss->s->visc.implicit;
     row[C_VISC_IT] = vi ? ss->s->visc.iterations : NAN;
