@@ -254,8 +254,9 @@ static void kill_resume_equal(const char *scene, const char *kernel, const char 
     free(ta), free(tb);
 }
 
-/* DFSPH carries its warm start and dt scale in the checkpoint: without
- * them the resumed run would solve from another start. */
+/* DFSPH carries its warm start, dt scale and the mean gap of its density
+ * prediction (SPH_DFSPH_GAP_STEPS) in the checkpoint: without them the
+ * resumed run would solve from another start, to another target. */
 static void test_kill_and_resume_dfsph(void **state)
 {
     (void)state;
