@@ -515,8 +515,9 @@ static const struct key_def keys[] = {
      "mueller (weakly compressible, Mueller et al. 2003) or dfsph (divergence-free SPH, "
      "incompressible, Bender and Koschier 2017)"},
     {"fluid", "max_density_error", T_NUM, FL(max_density_error), "1e-3", 0, 0.5, F_LO_OPEN, K_SPH,
-     NULL, "", "dfsph: mean compression the fluid is held within, summed at the moved positions (fraction "
-     "of rho0)"},
+     NULL, "",
+     "dfsph: mean compression the fluid is held within, summed at the moved positions "
+     "(fraction of rho0)"},
     {"fluid", "solve_acceleration", T_ENUM, FL(solve_acceleration), "none", 0, 0, 0, K_SPH,
      acceleration_names, "",
      "dfsph: none (the density solve's plain Jacobi sweeps) | chebyshev (Wang 2015: about "

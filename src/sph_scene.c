@@ -39,8 +39,8 @@
 enum {
     C_T, C_DT, C_STEPS, C_KE, C_DERR_MAX, C_DERR_MEAN, C_VMAX, C_FRONT, C_LEVEL, C_OUTFLOW,
     C_PARTICLES, C_REMOVED, C_TANK_VOLUME, C_Q, C_H_TOR, C_Q_TOR, C_JET_X, C_JET_SPEED,
-    C_JET_ANGLE, C_DENS_IT, C_DIV_IT, C_DENS_ERR, C_DIV_ERR, C_DENS_GAP, C_VISC_IT, C_COMP_MAX, C_COMP_MEAN,
-    C_MECH, C_NCOLS
+    C_JET_ANGLE, C_DENS_IT, C_DIV_IT, C_DENS_ERR, C_DIV_ERR, C_DENS_GAP, C_VISC_IT, C_COMP_MAX,
+    C_COMP_MEAN, C_MECH, C_NCOLS
 };
 
 static const char *const sph_columns[C_NCOLS] = {
@@ -48,7 +48,8 @@ static const char *const sph_columns[C_NCOLS] = {
     "front_x", "level", "outflow_volume", "particles", "removed", "tank_volume", "q",
     "h_torricelli", "q_torricelli", "jet_x", "jet_speed", "jet_angle", "density_iterations",
     "divergence_iterations", "density_solve_error", "divergence_solve_error",
-    "density_solve_gap", "viscosity_iterations", "compression_max", "compression_mean", "mechanical_energy"};
+    "density_solve_gap", "viscosity_iterations", "compression_max", "compression_mean",
+    "mechanical_energy"};
 
 /* ---- scene -> solver ------------------------------------------------------- */
 

@@ -207,10 +207,9 @@ struct sph_surface {
 /* ... and at most this share of the tolerance.  The gap does not shrink
  * with the tolerance (8e-5 of rho0 in hydrostatic_3d's tank at 1e-3; the 3D
  * dam break at 2.5e-4 compresses 2.2e-4 beyond it), so a tight one cannot
- * absorb it: at 2.5e-4
- * (the 3D DFSPH scenes' Chebyshev solve) the first 0.3 s of
- * dam_break_3d_dfsph took 10% longer with this share (0.041% compression
- * instead of 0.047%) and 17% longer with half (0.037%). */
+ * absorb it: at 2.5e-4 (the 3D DFSPH scenes' Chebyshev solve) the first
+ * 0.3 s of dam_break_3d_dfsph took 10% longer with this share (0.041%
+ * compression instead of 0.047%) and 17% longer with half (0.037%). */
 #define SPH_DFSPH_GAP_SHARE 0.25
 /* dfsph: this many consecutive unconverged steps stop the run */
 #define SPH_DFSPH_UNCONVERGED_STEPS 5
