@@ -55,4 +55,19 @@ static inline struct sph_params test_params(int dim, double spacing, double h)
     return p;
 }
 
+/* Two runs of the same scene are bitwise the same: particle count, steps,
+ * and every particle's position, velocity, density and pressure. */
+static inline void assert_sph_bitwise_equal(const struct sph *a, const struct sph *b)
+{
+    assert_int_equal(a->P.n, b->P.n);
+    assert_int_equal(a->steps, b->steps);
+    const size_t bytes = (size_t)a->P.n * sizeof(double);
+    const double *const pa[] = {a->P.x, a->P.y, a->P.z, a->P.vx, a->P.vy, a->P.vz,
+                                a->P.rho, a->P.p};
+    const double *const pb[] = {b->P.x, b->P.y, b->P.z, b->P.vx, b->P.vy, b->P.vz,
+                                b->P.rho, b->P.p};
+    for (size_t k = 0; k < sizeof pa / sizeof pa[0]; k++)
+        assert_memory_equal(pa[k], pb[k], bytes);
+}
+
 #endif

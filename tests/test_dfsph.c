@@ -292,13 +292,7 @@ static void test_threads_bitwise(void **state)
             assert_int_equal(sph_advance(s[t], 0.1, err, sizeof err), 0);
         }
         omp_set_num_threads(saved);
-        assert_int_equal(s[0]->P.n, s[1]->P.n);
-        assert_int_equal(s[0]->steps, s[1]->steps);
-        size_t bytes = (size_t)s[0]->P.n * sizeof(double);
-        assert_memory_equal(s[0]->P.x, s[1]->P.x, bytes);
-        assert_memory_equal(s[0]->P.y, s[1]->P.y, bytes);
-        assert_memory_equal(s[0]->P.vy, s[1]->P.vy, bytes);
-        assert_memory_equal(s[0]->P.p, s[1]->P.p, bytes);
+        assert_sph_bitwise_equal(s[0], s[1]);
         sph_destroy(s[0]);
         sph_destroy(s[1]);
     }

@@ -472,13 +472,7 @@ static void test_threads_bitwise(void **state)
             }
     }
     omp_set_num_threads(saved);
-    assert_int_equal(s[0]->P.n, s[1]->P.n);
-    size_t bytes = (size_t)s[0]->P.n * sizeof(double);
-    assert_memory_equal(s[0]->P.x, s[1]->P.x, bytes);
-    assert_memory_equal(s[0]->P.y, s[1]->P.y, bytes);
-    assert_memory_equal(s[0]->P.z, s[1]->P.z, bytes);
-    assert_memory_equal(s[0]->P.vx, s[1]->P.vx, bytes);
-    assert_memory_equal(s[0]->P.rho, s[1]->P.rho, bytes);
+    assert_sph_bitwise_equal(s[0], s[1]);
     sph_destroy(s[0]);
     sph_destroy(s[1]);
 }
