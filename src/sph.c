@@ -1584,6 +1584,21 @@ double sph_energy(const struct sph *s, int i)
     return 0.5 * s->prm.mass * v2 + potential(s, i);
 }
 
+double sph_compression(const struct sph *s, double *max)
+{
+    const struct sph_particles *P = &s->P;
+    const double rho0 = s->prm.rho0;
+    double sum = 0, top = 0;
+    for (int i = 0; i < P->n; i++) {
+        double c = fmax(P->rho[i] - rho0, 0.0) / rho0;
+        top = fmax(top, c);
+        sum += c;
+    }
+    if (max)
+        *max = top;
+    return P->n ? sum / P->n : 0;
+}
+
 void sph_stats(const struct sph *s, const double *probe_lo, const double *probe_hi,
                struct sph_stats *st)
 {
@@ -1592,7 +1607,7 @@ void sph_stats(const struct sph *s, const double *probe_lo, const double *probe_
     st->particles = P->n;
     st->front_x = -HUGE_VAL;
     double m = s->prm.mass, rho0 = s->prm.rho0;
-    double full = 0.9 * s->lattice_neighbours, err_sum = 0, v2max = 0, comp_sum = 0;
+    double full = 0.9 * s->lattice_neighbours, err_sum = 0, v2max = 0;
     const double *g = s->prm.g;
     int pe_defined = 1;
     for (int d = 0; d < 3; d++)
@@ -1632,9 +1647,6 @@ void sph_stats(const struct sph *s, const double *probe_lo, const double *probe_
         /* full support: its fluid neighbours plus the share of the kernel
          * the walls cover (rho_wall / rho0 of a lattice's neighbours), so
          * that particles at walls, corners and edges count too */
-        double c = fmax(P->rho[i] - rho0, 0.0) / rho0;
-        st->compression_max = fmax(st->compression_max, c);
-        comp_sum += c;
         if (sup >= full) {
             double e = fabs(P->rho[i] - rho0) / rho0;
             st->density_error_max = fmax(st->density_error_max, e);
@@ -1653,7 +1665,7 @@ void sph_stats(const struct sph *s, const double *probe_lo, const double *probe_
     if (!pe_defined)
         st->potential_energy = NAN;
     st->density_error_mean = nfull ? err_sum / nfull : 0;
-    st->compression_mean = P->n ? comp_sum / P->n : 0;
+    st->compression_mean = sph_compression(s, &st->compression_max);
     st->mean_neighbours = P->n ? (double)nb / P->n : 0;
     st->mean_boundary_neighbours = P->n ? (double)nbb / P->n : 0;
     if (P->n == 0 || st->front_x == -HUGE_VAL)

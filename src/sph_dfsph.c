@@ -775,18 +775,13 @@ static void pair_contact(struct sph *s, double dt)
 }
 
 /* The density the last step's position update added to its solve's
- * prediction, into the running mean of SPH_DFSPH_GAP_STEPS steps (summed in
- * particle order: the same for any number of threads). */
+ * prediction, into the running mean of SPH_DFSPH_GAP_STEPS steps. */
 static void measure_gap(struct sph *s)
 {
-    const struct sph_particles *P = &s->P;
     struct sph_dfsph *d = &s->dfsph;
-    if (P->n == 0)
+    if (s->P.n == 0)
         return;
-    double c = 0;
-    for (int i = 0; i < P->n; i++)
-        c += fmax(P->rho[i] - s->prm.rho0, 0.0);
-    const double gap = c / P->n / s->prm.rho0 - d->density_error;
+    const double gap = sph_compression(s, NULL) - d->density_error;
     d->prediction_gap += (gap - d->prediction_gap) / SPH_DFSPH_GAP_STEPS;
 }
 

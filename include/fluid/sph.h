@@ -423,6 +423,10 @@ struct sph_stats {
  * dt_last / 2) (where symplectic Euler's positions are in step with its
  * velocities: see sph_stats). */
 double sph_energy(const struct sph *s, int i);
+/* The mean over every fluid particle of max(rho - rho0, 0) / rho0 (the
+ * compression DFSPH's max_density_error bounds); *max, if not NULL, its
+ * largest.  Summed in particle order: the same for any number of threads. */
+double sph_compression(const struct sph *s, double *max);
 /* Diagnostics of the current state; probe may be NULL. */
 void sph_stats(const struct sph *s, const double *probe_lo, const double *probe_hi,
                struct sph_stats *st);
