@@ -570,6 +570,40 @@ static void test_artificial_viscosity_note(void **state)
     rm_rf(dir);
 }
 
+/* Surface tension on a liquid too thin for it at the particle scale (water
+ * at 0.83 mm) says so when the run starts, naming the viscosity it needs;
+ * the oscillating drop's 0.02 Pa s says nothing; two liquids are judged by
+ * the thinner one. */
+static void test_surface_tension_viscosity_warning(void **state)
+{
+    (void)state;
+    char dir[128], out[300], err[4096];
+    temp_dir(dir, sizeof dir);
+    snprintf(out, sizeof out, "%s/out", dir);
+    const char *drop = "scenes/verification/oscillating_drop_2d.scene";
+    assert_int_equal(run_fluid(err, sizeof err, "run", drop, "-o", out, "--no-video", "--set",
+                               "fluid.viscosity=0.001", "--set", "scene.duration=0.002", NULL),
+                     0);
+    assert_non_null(strstr(err, "Ohnesorge number mu / sqrt(rho0 sigma dx) is 0.0041"));
+    assert_non_null(strstr(err, "raise the viscosity to 0.015 Pa s"));
+    assert_int_equal(run_fluid(err, sizeof err, "run", drop, "-o", out, "--no-video", "--set",
+                               "scene.duration=0.002", NULL),
+                     0);
+    assert_null(strstr(err, "Ohnesorge"));
+    char scene[128];
+    write_temp(scene, sizeof scene, ".scene",
+               "[scene]\nname = two\nkind = sph\ndim = 2\nduration = 0.002\ngravity = 0 0\n"
+               "[fluid]\nsolver = dfsph\nparticle_spacing = 0.000833\n"
+               "kernel_radius = 0.0025\nviscosity = 1\nsurface_tension = 0.0728\n"
+               "[block]\nmin = -0.005 -0.005\nmax = 0 0.005\n"
+               "[block]\nmin = 0.002 -0.005\nmax = 0.007 0.005\nviscosity = 0.001\n"
+               "[domain]\nmin = -0.02 -0.02\nmax = 0.02 0.02\n");
+    assert_int_equal(run_fluid(err, sizeof err, "run", scene, "-o", out, "--no-video", NULL), 0);
+    assert_non_null(strstr(err, "on a liquid of 0.001 Pa s"));
+    remove(scene);
+    rm_rf(dir);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -582,6 +616,7 @@ int main(void)
         cmocka_unit_test(test_output_folder),
         cmocka_unit_test(test_lost_particles_warn),
         cmocka_unit_test(test_artificial_viscosity_note),
+        cmocka_unit_test(test_surface_tension_viscosity_warning),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -160,6 +160,15 @@ struct sph_surface {
 /* the surface band: particles with |n| >= SPH_SURFACE_BAND / h */
 #define SPH_SURFACE_BAND 0.2
 #define SPH_SURFACE_KAPPA_MAX 1.0
+/* The surface force needs viscous damping at the particle scale: below a
+ * particle-scale Ohnesorge number mu / sqrt(rho0 sigma dx) of this, its
+ * curvature noise feeds motion faster than the viscosity takes it out
+ * (measured at 3 spacings, docs/NOTES.md "Stop 34": a 2D drop at rest,
+ * 24 across, breaks up at 0.004 (water) and 0.041, sheds 8 of 448
+ * particles at 0.081 and holds at 0.12 and above; a square pulling itself
+ * round, 31 across, sheds at 0.10 and 0.25 and holds at 0.50).  A run
+ * below it is told so when it starts. */
+#define SPH_SURFACE_OH_MIN 0.06
 
 #define SPH_MAX_COLLIDERS 16
 #define SPH_WALL_TABLE 256
