@@ -1061,6 +1061,35 @@ static const char *key_where(struct raw *r, const char *section, int ordinal, co
 }
 
 /* Cross-field validation (after every key converted). */
+/* Whether two blocks share a volume (boxes: their intervals overlap on every
+ * axis of the scene; a ball: the box point nearest its centre, or the other
+ * centre, lies within its radius). */
+static int blocks_overlap(const struct scene_block *a, const struct scene_block *b, int dim)
+{
+    if (a->shape == BLOCK_BALL && b->shape == BLOCK_BALL) {
+        double d2 = 0;
+        for (int d = 0; d < dim; d++)
+            d2 += (a->center[d] - b->center[d]) * (a->center[d] - b->center[d]);
+        return d2 < (a->radius + b->radius) * (a->radius + b->radius);
+    }
+    if (a->shape == BLOCK_BALL || b->shape == BLOCK_BALL) {
+        const struct scene_block *ball = a->shape == BLOCK_BALL ? a : b;
+        const struct scene_block *box = ball == a ? b : a;
+        double d2 = 0;
+        for (int d = 0; d < dim; d++) {
+            double c = ball->center[d], q = c < box->min[d] ? box->min[d]
+                                          : c > box->max[d] ? box->max[d]
+                                                            : c;
+            d2 += (c - q) * (c - q);
+        }
+        return d2 < ball->radius * ball->radius;
+    }
+    for (int d = 0; d < dim; d++)
+        if (!(a->min[d] < b->max[d] && b->min[d] < a->max[d]))
+            return 0;
+    return 1;
+}
+
 static int validate(struct raw *r, struct scene *sc, struct scene_error *err)
 {
     char at[700];
@@ -1216,8 +1245,32 @@ static int validate(struct raw *r, struct scene *sc, struct scene_error *err)
                         f, c->line, top - 0.5 * c->orifice_diameter, c->orifice_height);
                 return -1;
             }
+            if (c->orifice_height < 0.5 * c->orifice_diameter) {
+                set_err(err, "%s:%d: collider.orifice_height: expected the orifice above the "
+                             "floor (its centre at least half its diameter, %g m, up), got %g",
+                        f, c->line, 0.5 * c->orifice_diameter, c->orifice_height);
+                return -1;
+            }
+            /* 3D: the hole must fit across its wall (x walls span z, z walls x) */
+            int across = c->orifice_wall == WALL_PX || c->orifice_wall == WALL_NX ? 2 : 0;
+            double width = c->max[across] - c->min[across];
+            if (dim == 3 && !(c->orifice_diameter < width)) {
+                set_err(err, "%s:%d: collider.orifice_diameter: expected less than the width of "
+                             "its wall (%g m), got %g",
+                        f, c->line, width, c->orifice_diameter);
+                return -1;
+            }
         }
     }
+    /* two blocks in one place would put particles on top of each other */
+    for (int i = 0; i < sc->nblocks; i++)
+        for (int j = 0; j < i; j++)
+            if (blocks_overlap(&sc->blocks[i], &sc->blocks[j], dim)) {
+                set_err(err, "%s:%d: block: expected no overlap with the block of line %d (one "
+                             "place holds one liquid: set them side by side)",
+                        f, sc->blocks[i].line, sc->blocks[j].line);
+                return -1;
+            }
     if (sc->domain.present) {
         if (dim == 2 && (sc->domain.periodic & 4)) {
             set_err(err, "%s: domain.periodic: expected axes of a 2D scene (x, y), got \"%s\"",
@@ -1229,6 +1282,17 @@ static int validate(struct raw *r, struct scene *sc, struct scene_error *err)
             if (!(sc->domain.max[d] > sc->domain.min[d])) {
                 set_err(err, "%s:%d: domain.max: expected each component above domain.min", f,
                         sc->domain.line);
+                return -1;
+            }
+        /* a period must hold a particle's neighbours without meeting them twice
+         * (the grid wraps 3 cells of one kernel radius) */
+        for (int d = 0; d < dim; d++)
+            if ((sc->domain.periodic >> d & 1) &&
+                sc->domain.max[d] - sc->domain.min[d] < 3 * fl->kernel_radius) {
+                set_err(err, "%s: domain.periodic: expected the periodic axis %c at least 3 "
+                             "kernel radii long (%g m), got %g m",
+                        key_where(r, "domain", 0, "periodic", at, sizeof at), "xyz"[d],
+                        3 * fl->kernel_radius, sc->domain.max[d] - sc->domain.min[d]);
                 return -1;
             }
         for (int i = 0; i < sc->nblocks; i++)

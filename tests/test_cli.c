@@ -129,6 +129,67 @@ static void test_block_in_a_solid_is_a_bad_scene(void **state)
     rmdir(dir);
 }
 
+/* Scenes that would build a wrong fluid are refused at load, with the line:
+ * two blocks in one place (particles on top of each other), a tank whose
+ * orifice reaches below its floor or is wider than its wall, a periodic axis
+ * shorter than its neighbourhood (before, the run failed with status 1 and no
+ * line); check and run agree, and a --set repairs each. */
+static void test_overlaps_and_misfits_are_bad_scenes(void **state)
+{
+    (void)state;
+    char scene[256], err[4096], want[512];
+    write_temp(scene, sizeof scene, ".scene",
+               "[scene]\nname = twice\nkind = sph\ndim = 2\nduration = 0.01\n"
+               "[fluid]\nparticle_spacing = 0.02\n"
+               "[block]\nmin = 0.1 0.1\nmax = 0.3 0.3\n"
+               "[block]\nshape = ball\ncenter = 0.35 0.2\nradius = 0.06\n"
+               "[collider]\nshape = box\ninside = true\nmin = 0 0\nmax = 0.6 0.6\n");
+    snprintf(want, sizeof want,
+             "%s:11: block: expected no overlap with the block of line 8 (one place holds one "
+             "liquid: set them side by side)\n",
+             scene);
+    assert_int_equal(run_fluid(err, sizeof err, "check", scene, NULL), 2);
+    assert_string_equal(err, want);
+    assert_int_equal(run_fluid(err, sizeof err, "run", scene, "--no-video", "--quiet", NULL), 2);
+    assert_string_equal(err, want);
+    /* a ball 4 cm clear of the box's corner region does not touch it */
+    assert_int_equal(
+        run_fluid(err, sizeof err, "check", scene, "--set", "block.center=0.4 0.2", NULL), 0);
+    remove(scene);
+    write_temp(scene, sizeof scene, ".scene",
+               "[scene]\nname = hole\nkind = sph\ndim = 3\nduration = 0.01\n"
+               "[fluid]\nparticle_spacing = 0.02\n"
+               "[block]\nmin = 0.02 0.02 0.02\nmax = 0.18 0.3 0.18\n"
+               "[collider]\nshape = tank\nmin = 0 0 0\nmax = 0.2 0.4 0.2\n"
+               "orifice_diameter = 0.06\norifice_height = 0.02\n");
+    assert_int_equal(run_fluid(err, sizeof err, "check", scene, NULL), 2);
+    assert_non_null(strstr(err, ":11: collider.orifice_height: expected the orifice above the "
+                                "floor (its centre at least half its diameter, 0.03 m, up), got "
+                                "0.02"));
+    assert_int_equal(run_fluid(err, sizeof err, "check", scene, "--set",
+                               "collider.orifice_height=0.15", "--set",
+                               "collider.orifice_diameter=0.25", NULL),
+                     2);
+    assert_non_null(strstr(err, ":11: collider.orifice_diameter: expected less than the width "
+                                "of its wall (0.2 m), got 0.25"));
+    assert_int_equal(run_fluid(err, sizeof err, "check", scene, "--set",
+                               "collider.orifice_height=0.05", NULL),
+                     0);
+    remove(scene);
+    write_temp(scene, sizeof scene, ".scene",
+               "[scene]\nname = ring\nkind = sph\ndim = 2\nduration = 0.01\n"
+               "[fluid]\nparticle_spacing = 0.01\nkernel_radius = 0.02\n"
+               "[domain]\nmin = 0 0\nmax = 0.05 0.2\nperiodic = x\n"
+               "[block]\nmin = 0 0\nmax = 0.05 0.1\n");
+    assert_int_equal(run_fluid(err, sizeof err, "check", scene, NULL), 2);
+    assert_non_null(strstr(err, ":12: domain.periodic: expected the periodic axis x at least 3 "
+                                "kernel radii long (0.06 m), got 0.05 m"));
+    assert_int_equal(
+        run_fluid(err, sizeof err, "check", scene, "--set", "fluid.kernel_radius=0.015", NULL),
+        0);
+    remove(scene);
+}
+
 static void test_tower_run_outputs(void **state)
 {
     (void)state;
@@ -351,6 +412,7 @@ int main(void)
         cmocka_unit_test(test_readme_keys_current),
         cmocka_unit_test(test_bad_scene_exits_2_and_writes_nothing),
         cmocka_unit_test(test_block_in_a_solid_is_a_bad_scene),
+        cmocka_unit_test(test_overlaps_and_misfits_are_bad_scenes),
         cmocka_unit_test(test_tower_run_outputs),
         cmocka_unit_test(test_tower_film),
         cmocka_unit_test(test_verify_solver_rows),
