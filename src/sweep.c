@@ -629,20 +629,28 @@ int sweep_main(const char *scene, const char *const *sets, int nsets, const char
         free(v);
         return 2;
     }
-    /* the varied keys must exist: a typo is a usage error, not n failures */
-    for (int k = 0; k < nvary; k++) {
-        char probe[256];
-        snprintf(probe, sizeof probe, "%.95s=%.47s", vs_[k].key, vs_[k].values[0]);
-        const char *all[MAX_VARIANTS + 1];
-        for (int i = 0; i < nsets && i < MAX_VARIANTS; i++)
-            all[i] = sets[i];
-        all[nsets < MAX_VARIANTS ? nsets : MAX_VARIANTS] = probe;
+    /* every variant must be a scene: a typo in a key or a value is a usage
+     * error, refused before anything runs or is written, not a failure found
+     * one variant at a time */
+    const int nbase = nsets < MAX_VARIANTS ? nsets : MAX_VARIANTS;
+    for (int i = 0; i < n; i++) {
+        int choice[8];
+        sweep_grid_choice(vs_, nvary, i, choice);
+        char probe[8][256];
+        const char *all[MAX_VARIANTS + 8];
+        for (int k = 0; k < nbase; k++)
+            all[k] = sets[k];
+        for (int k = 0; k < nvary; k++) {
+            snprintf(probe[k], sizeof probe[k], "%.95s=%.150s", vs_[k].key,
+                     vs_[k].values[choice[k]]);
+            all[nbase + k] = probe[k];
+        }
         struct scene *tmp = fluid_alloc(1, sizeof *tmp, "scene");
-        int bad = tmp && scene_load(tmp, scene, all, (nsets < MAX_VARIANTS ? nsets : MAX_VARIANTS) + 1,
-                                    &se) && strstr(se.msg, "unknown");
+        const int oom = !tmp, bad = oom || scene_load(tmp, scene, all, nbase + nvary, &se);
         free(tmp);
         if (bad) {
-            fprintf(stderr, "%s\n", se.msg);
+            fprintf(stderr, "fluid sweep: variant %d of %d is not a scene: %s\n", i + 1, n,
+                    oom ? "out of memory" : se.msg);
             free(sc);
             free(v);
             return 2;

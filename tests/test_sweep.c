@@ -85,9 +85,9 @@ static void test_sweep_with_a_failing_variant(void **state)
     char dir[128], path[300], err[8192];
     temp_dir(dir, sizeof dir);
     int rc = run_fluid(err, sizeof err, "sweep", "scenes/water_tower.scene", "--vary",
-                       "tank.water_height=1,-2,4", "--no-video", "--quiet", "--jobs", "2", "-o",
+                       "tank.water_height=1,2,4", "--no-video", "--quiet", "--jobs", "2", "-o",
                        dir, "--set", "scene.samples=50", NULL);
-    assert_int_equal(rc, 1); /* some variants failed */
+    assert_int_equal(rc, 0);
     snprintf(path, sizeof path, "%s/results.csv", dir);
     char *text = read_all(path);
     assert_non_null(text);
@@ -96,37 +96,67 @@ static void test_sweep_with_a_failing_variant(void **state)
     assert_memory_equal(text, header, strlen(header));
     /* one row per variant, in order, with its value and status */
     char *line = strchr(text, '\n') + 1;
-    const char *vals[3] = {"1,", "-2,", "4,"}, *status[3] = {",ok\n", ",failed\n", ",ok\n"};
+    const char *vals[3] = {"1,", "2,", "4,"};
     int rows = 0;
     for (int i = 0; i < 3; i++) {
         assert_memory_equal(line, vals[i], strlen(vals[i]));
         char *end = strchr(line, '\n') + 1;
-        assert_memory_equal(end - strlen(status[i]), status[i], strlen(status[i]));
+        assert_memory_equal(end - 4, ",ok\n", 4);
         line = end;
         rows++;
     }
     assert_int_equal(*line, '\0');
     assert_int_equal(rows, 3);
-    /* the ok rows carry their numbers: t_empty = (S/s) sqrt(2H/g) */
+    /* the rows carry their numbers: t_empty = (S/s) sqrt(2H/g) */
     char *r1 = strchr(text, '\n') + 1;
     double t1 = atof(strchr(r1, ',') + 1);
     assert_double_equal(t1, 40000 * sqrt(2 / 9.81), 1e-6);
-    free(text);
-    /* the failure reason is in results.md */
-    snprintf(path, sizeof path, "%s/results.md", dir);
-    text = read_all(path);
-    assert_non_null(strstr(text, "tank.water_height: expected a number > 0"));
     free(text);
     snprintf(path, sizeof path, "%s/plots/level.png", dir);
     assert_true(path_exists(path));
     char cmd[300];
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
     assert_int_equal(system(cmd), 0);
-    /* a typo in the varied key is a usage error */
+    /* a variant that fails while it runs (a fixed dt 56 times the CFL limit
+     * goes unstable in two steps) is a failed row with its reason; the
+     * others run: status 1 */
+    char scene[128];
+    write_temp(scene, sizeof scene, ".scene",
+               "[scene]\nname = unst\nkind = sph\ndim = 2\nduration = 0.2\n"
+               "[fluid]\nparticle_spacing = 0.02\n"
+               "[block]\nmin = 0 0\nmax = 0.2 0.2\n"
+               "[collider]\nshape = box\ninside = true\nmin = 0 0\nmax = 0.6 0.4\n");
+    rc = run_fluid(err, sizeof err, "sweep", scene, "--vary", "fluid.dt=0.0005,0.02",
+                   "--no-video", "--quiet", "--jobs", "2", "-o", dir, NULL);
+    assert_int_equal(rc, 1);
+    snprintf(path, sizeof path, "%s/results.csv", dir);
+    text = read_all(path);
+    assert_non_null(text);
+    assert_non_null(strstr(text, "\n0.0005,"));
+    assert_non_null(strstr(text, ",ok\n0.02,"));
+    assert_non_null(strstr(text, ",failed\n"));
+    free(text);
+    snprintf(path, sizeof path, "%s/results.md", dir);
+    text = read_all(path);
+    assert_non_null(strstr(text, "Failed: fluid.dt=0.02: "));
+    assert_non_null(strstr(text, "unstable at t = "));
+    free(text);
+    assert_int_equal(system(cmd), 0);
+    remove(scene);
+    /* a value no variant could run is refused before anything runs or is
+     * written, as a typo in the varied key is */
+    assert_int_equal(run_fluid(err, sizeof err, "sweep", "scenes/water_tower.scene", "--vary",
+                               "tank.water_height=1,-2,4", "--no-video", "--quiet", "-o", dir,
+                               NULL),
+                     2);
+    assert_non_null(strstr(err, "fluid sweep: variant 2 of 3 is not a scene: "));
+    assert_non_null(strstr(err, "tank.water_height: expected a number > 0"));
+    assert_false(path_exists(dir));
     assert_int_equal(run_fluid(err, sizeof err, "sweep", "scenes/water_tower.scene", "--vary",
                                "tank.heigth=1,2", "--no-video", "--quiet", "-o", dir, NULL),
                      2);
     assert_non_null(strstr(err, "unknown key"));
+    assert_false(path_exists(dir));
 }
 
 static const char numerics_scene[] =
