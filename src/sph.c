@@ -1612,7 +1612,7 @@ void sph_stats(const struct sph *s, const double *probe_lo, const double *probe_
     int pe_defined = 1;
     for (int d = 0; d < 3; d++)
         pe_defined &= !(s->prm.periodic[d] && g[d] != 0);
-    long nfull = 0, nb = 0, nbb = 0;
+    long nfull = 0, nb = 0, nbb = 0, nspray = 0;
     int dim = s->prm.dim;
     /* level: equivalent flat-surface height from the particle volume in the
      * probe column, narrowed by 1.5 h from its side walls. */
@@ -1642,6 +1642,8 @@ void sph_stats(const struct sph *s, const double *probe_lo, const double *probe_
         double sup = sph_support(s, i);
         if (sup >= 0.5 * s->lattice_neighbours || s->steps == 0) /* (no neighbours yet) */
             st->front_x = fmax(st->front_x, P->x[i]);
+        else
+            nspray++;
         nb += P->nnb[i];
         nbb += P->bnb[i];
         /* full support: its fluid neighbours plus the share of the kernel
@@ -1667,6 +1669,7 @@ void sph_stats(const struct sph *s, const double *probe_lo, const double *probe_
     st->density_error_mean = nfull ? err_sum / nfull : 0;
     st->compression_mean = sph_compression(s, &st->compression_max);
     st->mean_neighbours = P->n ? (double)nb / P->n : 0;
+    st->spray_fraction = P->n ? (double)nspray / P->n : 0;
     st->mean_boundary_neighbours = P->n ? (double)nbb / P->n : 0;
     if (P->n == 0 || st->front_x == -HUGE_VAL)
         st->front_x = NAN;

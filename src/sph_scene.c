@@ -40,7 +40,7 @@ enum {
     C_T, C_DT, C_STEPS, C_KE, C_DERR_MAX, C_DERR_MEAN, C_VMAX, C_FRONT, C_LEVEL, C_OUTFLOW,
     C_PARTICLES, C_REMOVED, C_TANK_VOLUME, C_Q, C_H_TOR, C_Q_TOR, C_JET_X, C_JET_SPEED,
     C_JET_ANGLE, C_DENS_IT, C_DIV_IT, C_DENS_ERR, C_DIV_ERR, C_DENS_GAP, C_VISC_IT, C_COMP_MAX,
-    C_COMP_MEAN, C_MECH, C_NCOLS
+    C_COMP_MEAN, C_MECH, C_SPRAY, C_NCOLS
 };
 
 static const char *const sph_columns[C_NCOLS] = {
@@ -49,7 +49,7 @@ static const char *const sph_columns[C_NCOLS] = {
     "h_torricelli", "q_torricelli", "jet_x", "jet_speed", "jet_angle", "density_iterations",
     "divergence_iterations", "density_solve_error", "divergence_solve_error",
     "density_solve_gap", "viscosity_iterations", "compression_max", "compression_mean",
-    "mechanical_energy"};
+    "mechanical_energy", "spray_fraction"};
 
 /* ---- scene -> solver ------------------------------------------------------- */
 
@@ -303,6 +303,7 @@ struct sph_scene {
     double derr_max_run; /* over the samples */
     double derr_mean_sum; /* sum over the samples of the mean density error */
     double comp_max_run, comp_mean_sum; /* the same of the compression */
+    double spray_max_run;               /* the largest spray_fraction of the samples */
     /* J (2D: J/m): the potential energy of the first sample (NAN before it,
      * or where it is not defined), and the mechanical energy of the last */
     double pe0, mech0, mech_last;
@@ -464,6 +465,7 @@ static int sph_scene_sample(void *self, double *row, char *err, size_t cap)
         ss->mech0 = ss->mech_last;
     row[C_VMAX] = st.v_max;
     row[C_FRONT] = st.front_x;
+    row[C_SPRAY] = st.spray_fraction;
     row[C_LEVEL] = st.level;
     row[C_OUTFLOW] = ss->s->outflow_volume;
     row[C_PARTICLES] = st.particles;
@@ -496,6 +498,7 @@ static int sph_scene_sample(void *self, double *row, char *err, size_t cap)
     if (ss->s->t > 0) {
         ss->derr_max_run = fmax(ss->derr_max_run, st.density_error_max);
         ss->comp_max_run = fmax(ss->comp_max_run, st.compression_max);
+        ss->spray_max_run = fmax(ss->spray_max_run, st.spray_fraction);
     }
     ss->derr_mean_sum += st.density_error_mean;
     ss->comp_mean_sum += st.compression_mean;
@@ -592,6 +595,7 @@ static void sph_scene_summary(void *self, cJSON *root)
     record_json_add(root, "compression_max", ss->comp_max_run);
     record_json_add(root, "compression_mean",
                     ss->nsamples_taken ? ss->comp_mean_sum / ss->nsamples_taken : NAN);
+    record_json_add(root, "spray_fraction_max", ss->spray_max_run);
     /* the mechanical energy the run lost: viscosity's and the numerics'
      * dissipation; not where a surface's energy is part of the budget
      * (surface tension) */
@@ -883,6 +887,7 @@ static int sph_scene_save(void *self, struct ckpt *c)
     CKPT_PUT(c, ss->derr_mean_sum);
     CKPT_PUT(c, ss->comp_max_run);
     CKPT_PUT(c, ss->comp_mean_sum);
+    CKPT_PUT(c, ss->spray_max_run);
     CKPT_PUT(c, ss->pe0);
     CKPT_PUT(c, ss->mech0);
     CKPT_PUT(c, ss->mech_last);
@@ -909,6 +914,7 @@ static int sph_scene_load(void *self, struct ckpt *c)
     CKPT_GET(c, ss->derr_mean_sum);
     CKPT_GET(c, ss->comp_max_run);
     CKPT_GET(c, ss->comp_mean_sum);
+    CKPT_GET(c, ss->spray_max_run);
     CKPT_GET(c, ss->pe0);
     CKPT_GET(c, ss->mech0);
     CKPT_GET(c, ss->mech_last);

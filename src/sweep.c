@@ -302,7 +302,8 @@ static int column(const struct variant *v, const char *name)
 static const char *const tower_heads[] = {"t_empty", "t_empty_ode", "v0", "q0", "jet_range0",
                                           "h_max_abs_error", NULL};
 static const char *const sph_heads[] = {"t_front_far", "density_error_mean", "density_error_max",
-                                        "compression_mean", "energy_dissipated",
+                                        "compression_mean", "spray_fraction_max",
+                                        "energy_dissipated",
                                         "mean_neighbours",
                                         "steps", "particle_steps_per_second", "removed",
                                         "discharge_coefficient_measured", "jet_speed_ratio",
@@ -756,6 +757,8 @@ int sweep_main(const char *scene, const char *const *sets, int nsets, const char
         {"v", "v (m/s)", "jet speed v(t)", "speed"}};
     static const char *const sph_plots[][4] = {
         {"front_x", "front x (m)", "front position", "front"},
+        {"spray_fraction", "fraction of the particles", "the liquid scattered as spray",
+         "spray"},
         {"density_error_max", "|rho - rho0| / rho0", "max density error", "density_error"},
         {"kinetic_energy", "E (J; 2D: J/m)", "kinetic energy", "kinetic_energy"},
         {"mechanical_energy", "E (J; 2D: J/m)", "mechanical energy (lost: dissipated)",

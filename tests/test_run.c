@@ -264,18 +264,18 @@ static void test_kill_and_resume_dfsph(void **state)
     temp_dir(dir, sizeof dir);
     kill_resume_equal("dam_break_2d_dfsph", "fluid.kernel_radius=0.04", dir, cut, sizeof cut);
     assert_summary(cut, "ok", NULL);
-    /* the summary's solver means, compression and energy span the whole
-     * run, across the kill */
+    /* the summary's solver means, compression, energy and spray span the
+     * whole run, across the kill */
     const char *keys[] = {"\"density_iterations_mean\"", "\"divergence_iterations_mean\"",
                           "\"compression_mean\"", "\"compression_max\"",
-                          "\"energy_dissipated\""};
+                          "\"energy_dissipated\"", "\"spray_fraction_max\""};
     char a[400], b[400];
     snprintf(a, sizeof a, "%s/ref/summary.json", dir);
     snprintf(b, sizeof b, "%s/summary.json", cut);
     char *ta = read_all(a), *tb = read_all(b);
     assert_non_null(ta);
     assert_non_null(tb);
-    for (int k = 0; k < 5; k++) {
+    for (int k = 0; k < 6; k++) {
         const char *x = strstr(ta, keys[k]), *y = strstr(tb, keys[k]);
         assert_non_null(x);
         assert_non_null(y);

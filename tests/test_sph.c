@@ -122,6 +122,43 @@ static struct sph *free_block(int dim, double spacing, double h, const double bl
     return s;
 }
 
+/* spray_fraction counts the particles with less than half a lattice's
+ * support: a compact block has none but its corners (a quarter of a
+ * support each), the same particles scattered three kernel radii apart are
+ * all spray. */
+static void test_spray_fraction(void **state)
+{
+    (void)state;
+    char err[256];
+    double v[3] = {0, 0, 0};
+    struct sph_stats st;
+    /* 10 x 10 particles at 0.02 in a block */
+    double blo[3] = {-0.1, -0.1, 0}, bhi[3] = {0.1, 0.1, 0};
+    int n;
+    struct sph *s = free_block(2, 0.02, 0.04, blo, bhi, &n);
+    assert_int_equal(n, 100);
+    assert_int_equal(sph_step(s, 1e-5, err, sizeof err), 0);
+    sph_stats(s, NULL, NULL, &st);
+    assert_true(st.spray_fraction <= 4.0 / 100 + 1e-12);
+    sph_destroy(s);
+    /* the same 100 particles, each alone */
+    struct sph_params p = test_params(2, 0.02, 0.04);
+    double lo[3] = {-1, -1, -1}, hi[3] = {1, 1, 1};
+    s = sph_create(&p, lo, hi, err, sizeof err);
+    assert_non_null(s);
+    for (int i = 0; i < 10; i++)
+        for (int j = 0; j < 10; j++) {
+            double a[3] = {-0.9 + 0.12 * i, -0.9 + 0.12 * j, 0};
+            double b[3] = {a[0] + 0.02, a[1] + 0.02, 0};
+            assert_int_equal(sph_add_block(s, a, b, v), 1);
+        }
+    assert_int_equal(sph_step(s, 1e-5, err, sizeof err), 0);
+    sph_stats(s, NULL, NULL, &st);
+    assert_int_equal(st.particles, 100);
+    assert_double_equal(st.spray_fraction, 1.0, 0);
+    sph_destroy(s);
+}
+
 static void test_lattice_mass(void **state)
 {
     (void)state;
@@ -741,6 +778,7 @@ int main(void)
         cmocka_unit_test(test_tank_orifice),
         cmocka_unit_test(test_instability_detected),
         cmocka_unit_test(test_scene_errors),
+        cmocka_unit_test(test_spray_fraction),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -421,6 +421,10 @@ struct sph_stats {
     double v_max;
     double front_x;             /* m, largest x of the liquid: of the particles with at
                                    least half a lattice's support (spray excluded) */
+    double spray_fraction;      /* of the fluid particles, those with less than half a
+                                   lattice's support (fluid neighbours plus the walls'
+                                   share): the liquid scattered as spray (0 before the
+                                   first step) */
     double level;               /* m, probe level (NAN without a probe) */
     double mean_neighbours;     /* fluid neighbours per particle */
     double mean_boundary_neighbours; /* boundary particles per fluid particle */
