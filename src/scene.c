@@ -1060,7 +1060,6 @@ static const char *key_where(struct raw *r, const char *section, int ordinal, co
     return buf;
 }
 
-/* Cross-field validation (after every key converted). */
 /* Whether two blocks share a volume (boxes: their intervals overlap on every
  * axis of the scene; a ball: the box point nearest its centre, or the other
  * centre, lies within its radius). */
@@ -1090,6 +1089,7 @@ static int blocks_overlap(const struct scene_block *a, const struct scene_block 
     return 1;
 }
 
+/* Cross-field validation (after every key converted). */
 static int validate(struct raw *r, struct scene *sc, struct scene_error *err)
 {
     char at[700];

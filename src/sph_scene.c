@@ -387,7 +387,7 @@ static void *sph_scene_create(const struct scene *sc, const struct run_options *
         double mu = HUGE_VAL; /* the least viscous liquid of the scene */
         for (int i = 0; i < ss->s->P.n; i++)
             mu = fmin(mu, ss->s->P.mu[i]);
-        const double oh = mu / sqrt(p->rho0 * p->sigma * p->spacing);
+        const double mu_scale = sqrt(p->rho0 * p->sigma * p->spacing), oh = mu / mu_scale;
         if (ss->s->P.n > 0 && oh < SPH_SURFACE_OH_MIN)
             fprintf(stderr,
                     "fluid: warning: surface tension %g N/m on a liquid of %g Pa s at %g m "
@@ -395,8 +395,7 @@ static void *sph_scene_create(const struct scene *sc, const struct run_options *
                     "%.2g, below the %g it needs to stay stable (measured: a drop of water at "
                     "rest breaks up within 0.3 s); expect its surface to shed particles, or "
                     "raise the viscosity to %.2g Pa s\n",
-                    p->sigma, mu, p->spacing, oh, SPH_SURFACE_OH_MIN,
-                    SPH_SURFACE_OH_MIN * sqrt(p->rho0 * p->sigma * p->spacing));
+                    p->sigma, mu, p->spacing, oh, SPH_SURFACE_OH_MIN, SPH_SURFACE_OH_MIN * mu_scale);
     }
     return ss;
 }

@@ -630,33 +630,40 @@ int sweep_main(const char *scene, const char *const *sets, int nsets, const char
         free(v);
         return 2;
     }
+    /* the variants' --set lines and labels */
+    for (int i = 0; i < n; i++) {
+        int choice[8];
+        sweep_grid_choice(vs_, nvary, i, choice);
+        size_t m = 0;
+        for (int k = 0; k < nvary; k++) {
+            snprintf(v[i].sets[k], sizeof v[i].sets[k], "%s=%s", vs_[k].key,
+                     vs_[k].values[choice[k]]);
+            m += (size_t)snprintf(v[i].label + m, sizeof v[i].label - m, "%s%s", k ? "  " : "",
+                                  v[i].sets[k]);
+        }
+        v[i].nsets = nvary;
+    }
     /* every variant must be a scene: a typo in a key or a value is a usage
      * error, refused before anything runs or is written, not a failure found
      * one variant at a time */
     const int nbase = nsets < MAX_VARIANTS ? nsets : MAX_VARIANTS;
+    struct scene *tmp = fluid_alloc(1, sizeof *tmp, "scene");
     for (int i = 0; i < n; i++) {
-        int choice[8];
-        sweep_grid_choice(vs_, nvary, i, choice);
-        char probe[8][256];
         const char *all[MAX_VARIANTS + 8];
         for (int k = 0; k < nbase; k++)
             all[k] = sets[k];
-        for (int k = 0; k < nvary; k++) {
-            snprintf(probe[k], sizeof probe[k], "%.95s=%.150s", vs_[k].key,
-                     vs_[k].values[choice[k]]);
-            all[nbase + k] = probe[k];
-        }
-        struct scene *tmp = fluid_alloc(1, sizeof *tmp, "scene");
-        const int oom = !tmp, bad = oom || scene_load(tmp, scene, all, nbase + nvary, &se);
-        free(tmp);
-        if (bad) {
+        for (int k = 0; k < nvary; k++)
+            all[nbase + k] = v[i].sets[k];
+        if (!tmp || scene_load(tmp, scene, all, nbase + nvary, &se)) {
             fprintf(stderr, "fluid sweep: variant %d of %d is not a scene: %s\n", i + 1, n,
-                    oom ? "out of memory" : se.msg);
+                    tmp ? se.msg : "out of memory");
+            free(tmp);
             free(sc);
             free(v);
             return 2;
         }
     }
+    free(tmp);
     char outdir[512];
     if (o->outdir) {
         snprintf(outdir, sizeof outdir, "%s", o->outdir);
@@ -674,19 +681,11 @@ int sweep_main(const char *scene, const char *const *sets, int nsets, const char
         return 1;
     }
     for (int i = 0; i < n; i++) {
-        int choice[8];
-        sweep_grid_choice(vs_, nvary, i, choice);
-        size_t m = 0;
         char tag[200] = "";
         for (int k = 0; k < nvary; k++) {
-            snprintf(v[i].sets[k], sizeof v[i].sets[k], "%s=%s", vs_[k].key,
-                     vs_[k].values[choice[k]]);
-            m += (size_t)snprintf(v[i].label + m, sizeof v[i].label - m, "%s%s", k ? "  " : "",
-                                  v[i].sets[k]);
             size_t tl = strlen(tag);
             snprintf(tag + tl, sizeof tag - tl, "%s%s", k ? "_" : "", v[i].sets[k]);
         }
-        v[i].nsets = nvary;
         sanitize(tag);
         snprintf(v[i].dir, sizeof v[i].dir, "%s/%02d_%s", outdir, i, tag);
     }
