@@ -395,7 +395,8 @@ static void *sph_scene_create(const struct scene *sc, const struct run_options *
                     "%.2g, below the %g it needs to stay stable (measured: a drop of water at "
                     "rest breaks up within 0.3 s); expect its surface to shed particles, or "
                     "raise the viscosity to %.2g Pa s\n",
-                    p->sigma, mu, p->spacing, oh, SPH_SURFACE_OH_MIN, SPH_SURFACE_OH_MIN * mu_scale);
+                    p->sigma, mu, p->spacing, oh, SPH_SURFACE_OH_MIN,
+                    SPH_SURFACE_OH_MIN * mu_scale);
     }
     return ss;
 }
