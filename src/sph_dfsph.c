@@ -10,7 +10,7 @@
  *   -> the divergence-free solve: v such that D rho / Dt = 0 (sec. 4.2,
  *      warm started from the previous step's stiffness)
  *   -> non-pressure accelerations (gravity, viscosity, boundary friction:
- *      the force pass of sph.c without its pressure terms), v* = v + dt a
+ *      the force pass of sph_mueller.c without its pressure terms), v* = v + dt a
  *      (implicit viscosity: then v* <- the solve of sph_viscosity.c)
  *   -> the constant-density solve: v* such that the density predicted at
  *      t + dt is rho0 (sec. 4.1, warm started; a step that dt = auto

@@ -1,7 +1,7 @@
 /*
  * sph_internal.h - what the solver files (sph.c: the shared state, grid,
- * neighbours, boundary terms and Mueller's model; sph_dfsph.c: DFSPH) share
- * and nobody else sees.
+ * neighbours, density and boundary terms; sph_mueller.c: Mueller's model;
+ * sph_dfsph.c: DFSPH) share and nobody else sees.
  */
 #ifndef FLUID_SPH_INTERNAL_H
 #define FLUID_SPH_INTERNAL_H
@@ -42,6 +42,16 @@ static inline int cell_runs(const struct sph *s, const int *cell_start, int nall
     }
     return grid_runs(&s->grid, cell_start, c, run);
 }
+
+/* A pass, compiled twice: for AVX2 (the distance loop runs 4 doubles
+ * wide) and for the baseline x86-64; the loader picks the one the CPU has
+ * (GCC function multiversioning).  Same arithmetic, same order: the results
+ * are bitwise the same either way. */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define SPH_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define SPH_CLONES
+#endif
 
 /* The separation of two particles along the used axes, nearest image on
  * periodic axes (per is a compile-time constant in the specialised passes). */
@@ -178,10 +188,16 @@ double sph_guard_distance(const struct sph *s);
 /* The steps' shared phases (sph.c). */
 int sph_neighbours_build(struct sph *s); /* grid, reorder, tanks, boundary; -1 on OOM */
 void sph_density_pass(struct sph *s);    /* rho, neighbour lists, rho_wall */
-void sph_force_pass(struct sph *s);      /* a from rho, p (and 1/rho in spare) */
 void sph_collide(struct sph *s);
 void sph_sinks(struct sph *s);
 int sph_check_stability(struct sph *s, double dt, char *err, size_t cap);
+
+/* Mueller's model (sph_mueller.c): its step; the equation of state (p from
+ * rho; with dfsph only 1/rho in spare); the force pass, a from rho, p and
+ * 1/rho in spare (DFSPH's non-pressure pass too, with pressure_forces = 0). */
+int sph_mueller_step(struct sph *s, double dt, char *err, size_t cap);
+void sph_pressure_pass(struct sph *s);
+void sph_force_pass(struct sph *s);
 
 /* DFSPH's step (sph_dfsph.c). */
 int sph_dfsph_step(struct sph *s, double dt, char *err, size_t cap);

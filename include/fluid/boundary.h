@@ -6,14 +6,16 @@
  * Every collider's solid (where its implicit function is negative) inside
  * the domain is sampled to the depth of the kernel support with particles at
  * the fluid spacing, the first layer half a spacing below the surface (why
- * more than Akinci's single layer: boundary.c).  Each boundary particle b gets the volume of Akinci's sec. 3.1,
+ * more than Akinci's single layer: boundary.c).  Each boundary particle b
+ * gets the volume of Akinci's sec. 3.1,
  *     V_b = 1 / sum_k W(x_b - x_k)        (k: boundary particles, b included)
  * and its "mass" psi_b = rho0 V_b, so that a fluid particle sees
  *     rho_i = sum_j m W_ij + sum_b psi_b W_ib
  * (the boundary's contribution to the density, Akinci eq. 6) whatever the
  * local sampling density: where two walls meet, at a corner, an edge, a
  * curved wall or an orifice's lip, more boundary particles share the
- * missing volume.  The pressure and friction terms live in sph.c.
+ * missing volume.  The pressure and friction terms live in sph_mueller.c (Mueller) and
+ * sph_dfsph.c (DFSPH).
  *
  * The particles are stored in the cell order of the fluid's grid (same cell
  * geometry, own cell_start), so a fluid particle finds its boundary

@@ -1,14 +1,18 @@
 /*
- * sph.h - the Lagrangian SPH fluid of Mueller, Charypar and Gross (SCA 2003):
- * poly6 density, a gas (or Tait) equation of state, spiky pressure gradient,
- * viscosity Laplacian, gravity, optional Monaghan artificial viscosity and
- * XSPH, symplectic Euler time stepping, implicit colliders, sinks.
+ * sph.h - the Lagrangian SPH fluid: two solvers over one particle state,
+ * grid, neighbour lists and boundary module (sph.c).
  *
- * One step, in this fixed order:
+ * fluid.solver = mueller (sph_mueller.c): the weakly compressible fluid of
+ * Mueller, Charypar and Gross (SCA 2003): poly6 density, a gas (or Tait)
+ * equation of state, spiky pressure gradient, viscosity Laplacian, gravity,
+ * optional Monaghan artificial viscosity and XSPH, symplectic Euler time
+ * stepping, colliders, sinks.  One step, in this fixed order:
  *   time step (CFL) -> neighbours (grid build, particles reordered into cell
  *   order, particles outside the domain removed) -> density -> pressure ->
- *   forces -> integrate (v += a dt, then x += v dt) -> collide -> sinks ->
- *   instability check.
+ *   forces -> integrate (v += a dt, then x += v dt) -> instability check ->
+ *   collide -> sinks.
+ * fluid.solver = dfsph (sph_dfsph.c): Bender and Koschier's divergence-free
+ * solver, its step described there.
  *
  * Walls: by default (boundary = particles) every collider's surface carries
  * static boundary particles (boundary.h, Akinci et al. 2012) that enter the
