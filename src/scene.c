@@ -737,12 +737,14 @@ static void describe_expected(const struct key_def *k, int dim, char *buf, size_
     }
 }
 
+/* A decimal number: strtod also reads hexadecimal ("0x10" = 16), which no
+ * scene means. */
 static int parse_double(const char *s, double *out)
 {
     char *end;
     errno = 0;
     double v = strtod(s, &end);
-    if (end == s || *end || errno == ERANGE || !isfinite(v))
+    if (end == s || *end || errno == ERANGE || !isfinite(v) || strpbrk(s, "xX"))
         return -1;
     *out = v;
     return 0;

@@ -150,6 +150,9 @@ static void test_bad_values(void **state)
                  "@:15: tank.density: expected a number > 0 and <= 1e+06 (kg/m^3), got \"2e6\"",
                  NULL);
     expect_error(with(tower_ok, "density = 12abc\n"), NULL, 0, "tank.density", NULL);
+    /* strtod reads hexadecimal and "infinity"; a scene's numbers are decimal */
+    expect_error(with(tower_ok, "density = 0x3e8\n"), NULL, 0, "tank.density", "got \"0x3e8\"");
+    expect_error(with(tower_ok, "density = infinity\n"), NULL, 0, "tank.density", NULL);
     /* negative size: the first key after [tank] */
     char bad[2048];
     snprintf(bad, sizeof bad, "%s", tower_ok);
