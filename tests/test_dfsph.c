@@ -330,6 +330,24 @@ static void test_dambreak_comparison(void **state)
                                              DAMBREAK_MM_LEAD, HUGE_VAL, &used),
                         0.0, 1e-12);
     assert_int_equal(used, mm);
+    /* The two experiments against each other: that front (Martin and Moyce
+     * moved earlier by their lead, as a run that matches them once the lead
+     * is removed) read against Koshizuka and Oka, at the 7 of their times
+     * inside Martin and Moyce's range (the series without its t = 0 point),
+     * is 7.0-19.7% ahead, 12.76% on the mean (computed apart from this code
+     * from the two tables, with the same linear interpolation): more than
+     * four times issue 10's 3%, so no run can meet both. */
+    double e = dambreak_front_error(DAMBREAK_KOSHIZUKA_OKA, tm + 1, xm + 1, mm, 1.0, L, g, 0,
+                                    HUGE_VAL, &used);
+    assert_int_equal(used, 7);
+    assert_double_equal(e, 0.1276, 5e-4);
+    /* unshifted, at the 6 times both cover: -5.0% to +7.9%, 4.30% on the mean */
+    for (int k = 0; k < mm; k++)
+        tm[k + 1] = T[k] / sc;
+    e = dambreak_front_error(DAMBREAK_KOSHIZUKA_OKA, tm + 1, xm + 1, mm, 1.0, L, g, 0, HUGE_VAL,
+                             &used);
+    assert_int_equal(used, 6);
+    assert_double_equal(e, 0.0430, 5e-4);
 }
 
 /* The Jacobi bound of sph_dfsph_jacobi_bound against the matrix itself: on
