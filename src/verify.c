@@ -966,7 +966,7 @@ int verify_main(int argc, char **argv)
     }
     struct verify_row *all =
         fluid_alloc((size_t)nfiles * (size_t)nsolvers * VERIFY_MAX_ROWS, sizeof *all, "rows");
-    int nrows = 0, status = 0;
+    int nrows = 0, status = 0, passed[2] = {0, 0}, counted[2] = {0, 0};
     for (int f = 0; f < nfiles && all; f++)
         for (int v = 0; v < nsolvers; v++) {
             char err[768], solver_set[32];
@@ -1003,12 +1003,21 @@ int verify_main(int argc, char **argv)
                 size_t l = strlen(r[k].name);
                 snprintf(r[k].name + l, sizeof r[k].name - l, " [%s]", solvers[v]);
             }
-            for (int k = 0; k < n; k++)
+            for (int k = 0; k < n; k++) {
                 status = r[k].pass || status == 2 ? status : 1;
+                passed[v] += r[k].pass;
+            }
+            counted[v] += n;
             nrows += n;
         }
     if (all)
         verify_print(stdout, all, nrows);
+    fflush(stdout); /* the table, then its count */
+    if (all && nsolvers == 2)
+        fprintf(stderr, "fluid verify: %d of %d rows pass (mueller %d of %d, dfsph %d of %d)\n",
+                passed[0] + passed[1], nrows, passed[0], counted[0], passed[1], counted[1]);
+    else if (all)
+        fprintf(stderr, "fluid verify: %d of %d rows pass\n", passed[0], nrows);
     free(all);
     for (int i = 0; i < nowned; i++)
         free(owned[i]);

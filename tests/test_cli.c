@@ -320,7 +320,8 @@ static void test_readme_keys_current(void **state)
 
 /* fluid verify --solver: a bad value is a usage error; a case whose run
  * fails is a FAIL row in the table that says why (not left out), tagged
- * with the solver, and the exit status is 1. */
+ * with the solver, the exit status is 1, and the count of passing rows
+ * follows the table. */
 static void test_verify_solver_rows(void **state)
 {
     (void)state;
@@ -331,7 +332,7 @@ static void test_verify_solver_rows(void **state)
     char cmd[768];
     snprintf(cmd, sizeof cmd,
              "%s verify scenes/verification/hydrostatic_2d_dfsph.scene --solver dfsph "
-             "--set fluid.max_iterations=1 --set fluid.max_density_error=1e-9 2>/dev/null",
+             "--set fluid.max_iterations=1 --set fluid.max_density_error=1e-9 2>&1",
              bin);
     FILE *p = popen(cmd, "r");
     assert_non_null(p);
@@ -343,6 +344,10 @@ static void test_verify_solver_rows(void **state)
     assert_non_null(strstr(out, "| hydrostatic_2d_dfsph [dfsph] | the run failed: "));
     assert_non_null(strstr(out, "did not converge"));
     assert_non_null(strstr(out, "| - | - | - | - | FAIL |"));
+    /* and the count, after the table */
+    const char *count = strstr(out, "fluid verify: 0 of 1 rows pass\n");
+    assert_non_null(count);
+    assert_true(count > strstr(out, "| - | - | - | - | FAIL |"));
 }
 
 /* `fluid bench --json` of a small 2D DFSPH block (1980 particles, 10
