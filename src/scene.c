@@ -427,7 +427,8 @@ static const char *const acceleration_names[] = {"none", "chebyshev", NULL};
 static const char *const axes_names[] = {"none", "x", "y", "x y", "z", "x z", "y z", "x y z", NULL};
 static const char *const verify_names[] = {"none", "hydrostatic", "still_water", "poiseuille",
                                            "taylor_green", "dam_break", "drop", "drop_oscillation",
-                                           "standing_wave", "contact_angle", NULL};
+                                           "standing_wave", "contact_angle", "gravity_current",
+                                           NULL};
 
 #define INF HUGE_VAL
 #define S_(f) offsetof(struct scene_common, f)

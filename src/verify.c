@@ -68,6 +68,14 @@
  *                has left the plate), against Young's cos theta = 2 a - 1,
  *                the angle the colour model implies for adhesion a (a wall
  *                counted as a liquid fraction a), within 15 degrees.
+ *   gravity_current  a 2D column of a viscous liquid (the first block,
+ *                standing on the floor against the left wall of a box
+ *                container whose friction is 1: no slip) spreads along the
+ *                floor: its front at every frame, fitted over the second
+ *                half of the run (verify_current_viscosity), as an
+ *                effective viscosity against the block's, and the front at
+ *                the end against Huppert's x_N (1982), A the liquid's area N
+ *                m / rho0.
  *   dam_break    a column (the first block, twice as high as wide) collapses:
  *                its front at every frame against the experiments of
  *                Koshizuka and Oka and of Martin and Moyce (dambreak.h), the
@@ -77,6 +85,7 @@
 
 #include <dirent.h>
 #include <gsl/gsl_math.h>
+#include <gsl/gsl_sf_gamma.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -770,6 +779,85 @@ static int case_contact_angle(const struct scene *sc, struct sph *s, struct veri
     return 1;
 }
 
+double verify_huppert_eta(void)
+{
+    double I = 0.5 * sqrt(M_PI) * gsl_sf_gamma(4.0 / 3.0) / gsl_sf_gamma(11.0 / 6.0);
+    return pow(cbrt(10.0 / 3.0) / I, 0.6);
+}
+
+double verify_current_viscosity(const double *t, const double *x, int n, double A, double g,
+                                double t_from, double *t_origin)
+{
+    double st_ = 0, sy = 0, stt = 0, sty = 0;
+    int m = 0;
+    for (int k = 0; k < n; k++) {
+        if (!(t[k] >= t_from) || !isfinite(x[k]))
+            continue;
+        double y = pow(x[k], 5);
+        st_ += t[k], sy += y, stt += t[k] * t[k], sty += t[k] * y;
+        m++;
+    }
+    double det = m * stt - st_ * st_;
+    if (m < 3 || !(det > 0))
+        return NAN;
+    double slope = (m * sty - st_ * sy) / det, icpt = (sy - slope * st_) / m;
+    if (t_origin)
+        *t_origin = -icpt / slope;
+    return pow(verify_huppert_eta(), 5) * g * A * A * A / (3 * slope);
+}
+
+static int case_gravity_current(const struct scene *sc, struct sph *s, struct verify_row *rows,
+                                char *err, size_t cap)
+{
+    const struct collider *box = container(s);
+    if (s->prm.dim != 2 || sc->nblocks < 1 || !box || !(sc->scene.gravity[1] < 0) ||
+        sc->scene.gravity[0] != 0 || fabs(sc->blocks[0].min[0] - box->lo[0]) > 1e-9 ||
+        fabs(sc->blocks[0].min[1] - box->lo[1]) > 1e-9 || !(box->friction == 1)) {
+        snprintf(err, cap, "%s: [verify] case = gravity_current needs dim = 2, gravity along "
+                           "-y, a box container with friction = 1 (no slip) and a [block] in "
+                           "its lower left corner",
+                 sc->path);
+        return -2;
+    }
+    const struct scene_block *b = &sc->blocks[0];
+    double mu = isnan(b->viscosity) ? s->prm.mu : b->viscosity, nu = mu / s->prm.rho0;
+    double A = s->P.n * s->prm.mass / s->prm.rho0, g = -sc->scene.gravity[1], x0 = box->lo[0];
+    int n = (int)floor(sc->scene.duration * sc->scene.fps + 1e-9) + 1;
+    double *t = fluid_alloc((size_t)n, sizeof *t, "front");
+    double *x = fluid_alloc((size_t)n, sizeof *x, "front");
+    int rc = -1;
+    if (!t || !x)
+        goto done;
+    for (int k = 0; k < n; k++) {
+        t[k] = k / sc->scene.fps;
+        if (k && run_to(s, t[k], err, cap))
+            goto done;
+        struct sph_stats st;
+        sph_stats(s, NULL, NULL, &st);
+        x[k] = st.front_x - x0;
+    }
+    if (!(x0 + x[n - 1] < box->hi[0] - 2 * s->prm.h)) {
+        snprintf(err, cap, "the current reached the far wall by t = %g s: no free front to "
+                           "measure (a longer tank or a shorter run)",
+                 t[n - 1]);
+        goto done;
+    }
+    double t_origin, nu_eff = verify_current_viscosity(t, x, n, A, g, 0.5 * t[n - 1], &t_origin);
+    double xN = verify_huppert_eta() * pow(g * A * A * A * t[n - 1] / (3 * nu), 0.2);
+    char q[128];
+    snprintf(q, sizeof q, "effective viscosity (m^2/s) from x_N^5 vs t over t >= %g s, vs "
+                          "set nu (Huppert 1982)", 0.5 * t[n - 1]);
+    row(&rows[0], sc->scene.name, q, nu_eff, nu, 0.10, ROW_RELATIVE);
+    snprintf(q, sizeof q, "front at t = %g s (m) vs Huppert's 1.411 (g A^3 t / 3 nu)^(1/5), "
+                          "A = %.3g m^2", t[n - 1], A);
+    row(&rows[1], sc->scene.name, q, x[n - 1], xN, 0.02, ROW_RELATIVE);
+    rc = 2;
+done:
+    free(t);
+    free(x);
+    return rc;
+}
+
 static int case_taylor_green(const struct scene *sc, struct sph *s, struct verify_row *rows,
                              char *err, size_t cap)
 {
@@ -826,7 +914,8 @@ int verify_scene(const char *path, const char *const *sets, int nsets, struct ve
     if (sc->scene.kind != SCENE_SPH || sc->verify.kind == VERIFY_NONE) {
         snprintf(err, errcap, "%s: [verify] case: expected a verification case (hydrostatic | "
                               "still_water | poiseuille | taylor_green | dam_break | drop | "
-                              "drop_oscillation | standing_wave | contact_angle), got none",
+                              "drop_oscillation | standing_wave | contact_angle | "
+                              "gravity_current), got none",
                  path);
         goto done;
     }
@@ -861,6 +950,9 @@ int verify_scene(const char *path, const char *const *sets, int nsets, struct ve
         break;
     case VERIFY_CONTACT_ANGLE:
         rc = case_contact_angle(sc, s, rows, err, errcap);
+        break;
+    case VERIFY_GRAVITY_CURRENT:
+        rc = case_gravity_current(sc, s, rows, err, errcap);
         break;
     }
 done:

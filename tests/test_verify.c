@@ -223,6 +223,54 @@ static void test_contact_angle_lost_liquid(void **state)
  * viscosity, asserted above 2.  (Over the whole 1 s both lose more as the
  * particles disorder at this size: 1.61 and 4.34; at the shipped 200 x 200
  * the two-sided solve gives 1.05, the row the README reports.) */
+/* Huppert's front by its fit: eta_N from its integral is the paper's 1.411;
+ * a current that follows x_N = eta_N (g A^3 (t - 0.3) / (3 nu))^(1/5) (a
+ * virtual origin at 0.3 s) gives back nu and the origin; a noisy one (1% on
+ * x) within 5% on nu (5 x 1%); too few points give NAN. */
+static void test_huppert_fit(void **state)
+{
+    (void)state;
+    assert_double_equal(verify_huppert_eta(), 1.411, 5e-4);
+    enum { N = 81 };
+    const double A = 5e-3, g = 9.81, nu = 0.01, eta = verify_huppert_eta();
+    double t[N], x[N], xn[N];
+    for (int k = 0; k < N; k++) {
+        t[k] = 0.1 * k;
+        x[k] = t[k] > 0.3 ? eta * pow(g * A * A * A * (t[k] - 0.3) / (3 * nu), 0.2) : 0.05;
+        xn[k] = x[k] * (1 + 0.01 * (k % 2 ? 1 : -1));
+    }
+    double t0;
+    assert_double_equal(verify_current_viscosity(t, x, N, A, g, 1.0, &t0), nu, 1e-9 * nu);
+    assert_double_equal(t0, 0.3, 1e-9);
+    assert_double_equal(verify_current_viscosity(t, xn, N, A, g, 1.0, NULL), nu, 0.05 * nu);
+    assert_true(isnan(verify_current_viscosity(t, x, 2, A, g, 0.0, NULL)));
+}
+
+/* The viscous gravity current at 5 mm (10 particles across the column's
+ * width), 4 s: the shipped case misses Huppert's front by 7% and its
+ * viscosity by 41% (README, "Known limits"), so what is asserted here is the
+ * regime: no-slip viscous spreading within 15% of Huppert's front and an
+ * effective viscosity within a factor 2 of the set one.  With a free-slip
+ * floor (friction 0) the same column reaches the far wall, 0.6 m, 2.4 times
+ * Huppert's 0.247 m, within the 4 s. */
+static void test_gravity_current(void **state)
+{
+    (void)state;
+    struct verify_row r[VERIFY_MAX_ROWS];
+    const char *sets[] = {"scene.duration=4", "fluid.particle_spacing=0.005",
+                          "fluid.kernel_radius=0.01"};
+    assert_int_equal(run("scenes/verification/gravity_current_2d.scene", sets, 3, r), 2);
+    assert_true(r[0].measured > 0.5 * r[0].analytic && r[0].measured < 2 * r[0].analytic);
+    assert_double_equal(r[1].measured, r[1].analytic, 0.15 * r[1].analytic);
+    /* a refused scene: free slip is not the case's floor */
+    char err[768];
+    const char *slip[] = {"collider.friction=0"};
+    assert_int_equal(verify_scene("scenes/verification/gravity_current_2d.scene", slip, 1, r,
+                                  VERIFY_MAX_ROWS, err, sizeof err),
+                     -2);
+    assert_non_null(strstr(err, "friction = 1"));
+}
+
 static void test_taylor_green_closed(void **state)
 {
     (void)state;
@@ -263,6 +311,8 @@ int main(void)
         cmocka_unit_test(test_swings),
         cmocka_unit_test(test_contact_angle),
         cmocka_unit_test(test_contact_angle_lost_liquid),
+        cmocka_unit_test(test_huppert_fit),
+        cmocka_unit_test(test_gravity_current),
         cmocka_unit_test(test_taylor_green_closed),
         cmocka_unit_test(test_not_a_case),
     };

@@ -158,7 +158,8 @@ struct scene_output {
 
 enum scene_verify_case { VERIFY_NONE, VERIFY_HYDROSTATIC, VERIFY_STILL_WATER, VERIFY_POISEUILLE,
                          VERIFY_TAYLOR_GREEN, VERIFY_DAM_BREAK, VERIFY_DROP,
-                         VERIFY_DROP_OSCILLATION, VERIFY_STANDING_WAVE, VERIFY_CONTACT_ANGLE };
+                         VERIFY_DROP_OSCILLATION, VERIFY_STANDING_WAVE, VERIFY_CONTACT_ANGLE,
+                         VERIFY_GRAVITY_CURRENT };
 
 /* [verify]: the known answer of a verification scene */
 struct scene_verify {

@@ -44,6 +44,23 @@ struct verify_swings {
 
 struct verify_swings verify_swings(const double *t, const double *d, int n);
 
+/* A viscous gravity current's front x_N(t_k) (m from its wall), k = 0..n-1,
+ * against the similarity solution of H. E. Huppert, "The propagation of
+ * two-dimensional and axisymmetric viscous gravity currents over a rigid
+ * horizontal surface", J. Fluid Mech. 121 (1982) 43-58, for a 2D current of
+ * constant area A on a no-slip floor:
+ *     x_N = eta_N (g A^3 t / (3 nu))^(1/5)
+ * (the lubrication equation h_t = g / (3 nu) (h^3 h_x)_x, whose profile is
+ * h ~ (eta_N^2 - eta^2)^(1/3); eta_N = ((10/3)^(1/3) / I)^(3/5), I = int_0^1
+ * (1 - s^2)^(1/3) ds, Huppert's 1.411: verify_huppert_eta).
+ * A least-squares line through x_N^5 against t over t_k >= t_from gives the
+ * slope eta_N^5 g A^3 / (3 nu) and so the effective viscosity; the line's
+ * zero is the current's virtual time origin (a column is not the
+ * similarity solution at t = 0).  NAN with fewer than 3 points. */
+double verify_huppert_eta(void);
+double verify_current_viscosity(const double *t, const double *x, int n, double A, double g,
+                                double t_from, double *t_origin);
+
 /* The table, Markdown-compatible. */
 void verify_print(FILE *fp, const struct verify_row *rows, int n);
 
