@@ -637,7 +637,11 @@ static int hydrostatic_start(struct sph *s)
 
 /* The walls' contact: particle i, moving so that it would end the step
  * within the guard's distance of a collider, gets the guard's response now,
- * on its velocity (vn' = -e vn, vt' = (1 - friction) vt), and stays where
+ * on its velocity (vn' = -e vn, vt' = (1 - friction) vt; with boundary
+ * particles vt' = vt, since their viscous wall term is the wall's friction
+ * and the step would add to it wherever a row sits near the guard's
+ * distance: the gravity current of verify.c spread with an effective
+ * viscosity 41% above the set one with it, 29% without), and stays where
  * it is; the guard stays for what gets past.  The guard sets a particle
  * that got through back onto the plane at that distance, and where the
  * wall cannot hold the first row (the one-sided wall pressure: with h = 3
@@ -664,7 +668,10 @@ static void wall_contact(struct sph *s, int i, double dt, double nw[3])
             memcpy(nw, nv, sizeof nv);
             nw = NULL;
         }
-        if (collider_respond(col, nv, v))
+        struct collider resp = *col;
+        if (s->B.n)
+            resp.friction = 0;
+        if (collider_respond(&resp, nv, v))
             P->vx[i] = v[0], P->vy[i] = v[1], P->vz[i] = v[2];
     }
 }
