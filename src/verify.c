@@ -301,6 +301,30 @@ static int case_tank(const struct scene *sc, struct sph *s, int kind, struct ver
     return 5;
 }
 
+/* The liquid's front (sph_stats' front_x) at every frame of the run, t_k =
+ * k / fps, into t and x (n of them, allocated; the caller frees both, also
+ * on failure).  0, or -1 with err set when the run fails or memory runs out. */
+static int sample_front(const struct scene *sc, struct sph *s, double **t, double **x, int *n,
+                        char *err, size_t cap)
+{
+    *n = (int)floor(sc->scene.duration * sc->scene.fps + 1e-9) + 1;
+    *t = fluid_alloc((size_t)*n, sizeof **t, "front");
+    *x = fluid_alloc((size_t)*n, sizeof **x, "front");
+    if (!*t || !*x) {
+        snprintf(err, cap, "out of memory");
+        return -1;
+    }
+    for (int k = 0; k < *n; k++) {
+        (*t)[k] = k / sc->scene.fps;
+        if (k && run_to(s, (*t)[k], err, cap))
+            return -1;
+        struct sph_stats st;
+        sph_stats(s, NULL, NULL, &st);
+        (*x)[k] = st.front_x;
+    }
+    return 0;
+}
+
 /* The dam break: the front sampled at the scene's frame rate against the
  * experiments (dambreak.h). */
 static int case_dam_break(const struct scene *sc, struct sph *s, struct verify_row *rows,
@@ -315,19 +339,10 @@ static int case_dam_break(const struct scene *sc, struct sph *s, struct verify_r
                  sc->path, geo.L, geo.H);
         return -2;
     }
-    int n = (int)floor(sc->scene.duration * sc->scene.fps + 1e-9) + 1;
-    double *t = fluid_alloc((size_t)n, sizeof *t, "front"), *x = fluid_alloc((size_t)n, sizeof *x, "front");
-    int rc = -1;
-    if (!t || !x)
+    double *t = NULL, *x = NULL;
+    int n, rc = -1;
+    if (sample_front(sc, s, &t, &x, &n, err, cap))
         goto done;
-    for (int k = 0; k < n; k++) {
-        t[k] = k / sc->scene.fps;
-        if (k && run_to(s, t[k], err, cap))
-            goto done;
-        struct sph_stats st;
-        sph_stats(s, NULL, NULL, &st);
-        x[k] = st.front_x;
-    }
     int used[3];
     double e[3];
     dambreak_front_errors(&geo, t, x, n, e, used);
@@ -822,20 +837,12 @@ static int case_gravity_current(const struct scene *sc, struct sph *s, struct ve
     const struct scene_block *b = &sc->blocks[0];
     double mu = isnan(b->viscosity) ? s->prm.mu : b->viscosity, nu = mu / s->prm.rho0;
     double A = s->P.n * s->prm.mass / s->prm.rho0, g = -sc->scene.gravity[1], x0 = box->lo[0];
-    int n = (int)floor(sc->scene.duration * sc->scene.fps + 1e-9) + 1;
-    double *t = fluid_alloc((size_t)n, sizeof *t, "front");
-    double *x = fluid_alloc((size_t)n, sizeof *x, "front");
-    int rc = -1;
-    if (!t || !x)
+    double *t = NULL, *x = NULL;
+    int n, rc = -1;
+    if (sample_front(sc, s, &t, &x, &n, err, cap))
         goto done;
-    for (int k = 0; k < n; k++) {
-        t[k] = k / sc->scene.fps;
-        if (k && run_to(s, t[k], err, cap))
-            goto done;
-        struct sph_stats st;
-        sph_stats(s, NULL, NULL, &st);
-        x[k] = st.front_x - x0;
-    }
+    for (int k = 0; k < n; k++)
+        x[k] -= x0; /* from the wall */
     if (!(x0 + x[n - 1] < box->hi[0] - 2 * s->prm.h)) {
         snprintf(err, cap, "the current reached the far wall by t = %g s: no free front to "
                            "measure (a longer tank or a shorter run)",
