@@ -247,21 +247,22 @@ static void test_huppert_fit(void **state)
 }
 
 /* The viscous gravity current at 5 mm (10 particles across the column's
- * width), 4 s: the shipped case misses Huppert's front by 7% and its
- * viscosity by 41% (README, "Known limits"), so what is asserted here is the
- * regime: no-slip viscous spreading within 15% of Huppert's front and an
- * effective viscosity within a factor 2 of the set one.  With a free-slip
- * floor (friction 0) the same column reaches the far wall, 0.6 m, 2.4 times
- * Huppert's 0.247 m, within the 4 s. */
+ * width, a kernel of 3 spacings as the shipped case), 4 s: measured 3.9%
+ * short of Huppert's front and an effective viscosity 6.9% high, from a
+ * current still approaching the similarity solution (the shipped case, 2.5
+ * mm and 8 s: 0.26%).  Asserted with a margin of two on each: 8% and 15%.
+ * With a free-slip floor (friction 0) the same column reaches the far
+ * wall, 0.6 m, 2.4 times Huppert's 0.246 m, within the 4 s; a kernel of 2
+ * spacings reads 8.4% and 42% (README, "Known limits"). */
 static void test_gravity_current(void **state)
 {
     (void)state;
     struct verify_row r[VERIFY_MAX_ROWS];
     const char *sets[] = {"scene.duration=4", "fluid.particle_spacing=0.005",
-                          "fluid.kernel_radius=0.01"};
+                          "fluid.kernel_radius=0.015"};
     assert_int_equal(run("scenes/verification/gravity_current_2d.scene", sets, 3, r), 2);
-    assert_true(r[0].measured > 0.5 * r[0].analytic && r[0].measured < 2 * r[0].analytic);
-    assert_double_equal(r[1].measured, r[1].analytic, 0.15 * r[1].analytic);
+    assert_double_equal(r[0].measured, r[0].analytic, 0.15 * r[0].analytic);
+    assert_double_equal(r[1].measured, r[1].analytic, 0.08 * r[1].analytic);
     /* a refused scene: free slip is not the case's floor */
     char err[768];
     const char *slip[] = {"collider.friction=0"};
