@@ -640,8 +640,9 @@ static int hydrostatic_start(struct sph *s)
  * on its velocity (vn' = -e vn, vt' = (1 - friction) vt; with boundary
  * particles vt' = vt, since their viscous wall term is the wall's friction
  * and the step would add to it wherever a row sits near the guard's
- * distance: the gravity current of verify.c spread with an effective
- * viscosity 41% above the set one with it, 29% without), and stays where
+ * distance: the gravity current of verify.c, at a kernel of 2 spacings,
+ * spread with an effective viscosity 41% above the set one with it, 29%
+ * without), and stays where
  * it is; the guard stays for what gets past.  The guard sets a particle
  * that got through back onto the plane at that distance, and where the
  * wall cannot hold the first row (the one-sided wall pressure: with h = 3
