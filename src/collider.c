@@ -133,11 +133,11 @@ int collider_resolve(const struct collider *c, double x[3], double v[3], double 
     /* Back onto the offset surface phi = r (one Newton step along the normal). */
     for (int d = 0; d < c->dim; d++)
         x[d] += (r - phi) * n[d];
-    collider_respond(c, n, v);
+    collider_respond(c, n, c->friction, v);
     return 1;
 }
 
-int collider_respond(const struct collider *c, const double n[3], double v[3])
+int collider_respond(const struct collider *c, const double n[3], double friction, double v[3])
 {
     double vn = 0;
     for (int d = 0; d < c->dim; d++)
@@ -147,7 +147,7 @@ int collider_respond(const struct collider *c, const double n[3], double v[3])
     /* v = vn n + vt:  vn' = -e vn,  vt' = (1 - friction) vt */
     for (int d = 0; d < c->dim; d++) {
         double vt = v[d] - vn * n[d];
-        v[d] = (1.0 - c->friction) * vt - c->e * vn * n[d];
+        v[d] = (1.0 - friction) * vt - c->e * vn * n[d];
     }
     return 1;
 }

@@ -669,10 +669,7 @@ static void wall_contact(struct sph *s, int i, double dt, double nw[3])
             memcpy(nw, nv, sizeof nv);
             nw = NULL;
         }
-        struct collider resp = *col;
-        if (s->B.n)
-            resp.friction = 0;
-        if (collider_respond(&resp, nv, v))
+        if (collider_respond(col, nv, s->B.n ? 0.0 : col->friction, v))
             P->vx[i] = v[0], P->vy[i] = v[1], P->vz[i] = v[2];
     }
 }

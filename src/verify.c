@@ -849,7 +849,7 @@ static int case_gravity_current(const struct scene *sc, struct sph *s, struct ve
                  t[n - 1]);
         goto done;
     }
-    double t_origin, nu_eff = verify_current_viscosity(t, x, n, A, g, 0.5 * t[n - 1], &t_origin);
+    double nu_eff = verify_current_viscosity(t, x, n, A, g, 0.5 * t[n - 1], NULL);
     double xN = verify_huppert_eta() * pow(g * A * A * A * t[n - 1] / (3 * nu), 0.2);
     char q[128];
     snprintf(q, sizeof q, "effective viscosity (m^2/s) from x_N^5 vs t over t >= %g s, vs "

@@ -48,9 +48,10 @@ void collider_normal(const struct collider *c, const double x[3], double eps, do
 int collider_resolve(const struct collider *c, double x[3], double v[3], double r);
 
 /* The collision response on a velocity v moving into the wall of outward
- * normal n (v . n < 0): vn' = -e vn, vt' = (1 - friction) vt; otherwise v
- * stays.  Returns 1 if v changed. */
-int collider_respond(const struct collider *c, const double n[3], double v[3]);
+ * normal n (v . n < 0): vn' = -e vn, vt' = (1 - friction) vt (friction: the
+ * collider's own, or 0 where another term carries the wall's friction);
+ * otherwise v stays.  Returns 1 if v changed. */
+int collider_respond(const struct collider *c, const double n[3], double friction, double v[3]);
 
 /* Axis-aligned bounds of the finite shapes (plane: returns 0). */
 int collider_bounds(const struct collider *c, double lo[3], double hi[3]);
